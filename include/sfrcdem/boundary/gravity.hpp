@@ -1,0 +1,39 @@
+#pragma once
+// Uniform body force m_g·g on every free particle (fixed ones have their motion imposed).
+// Its work is booked as E_body += m_g·g·v^{n+½}·dt, which is exact because the step's
+// displacement is dt·v^{n+½} in both integrators (MODEL.md §5).
+#include "sfrcdem/core/particle_store.hpp"
+#include "sfrcdem/core/vec.hpp"
+
+namespace sfrcdem::boundary {
+
+class Gravity {
+ public:
+  static constexpr const char* name = "gravity";
+  explicit Gravity(Vec3 acceleration = Vec3(0, 0, -9.81)) : g_(acceleration) {
+    for (int k = 0; k < 3; ++k) require_finite("gravity.acceleration", g_[k]);
+  }
+
+  void apply(core::ParticleStore& p, double /*t*/, double dt) {
+    double power = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.fixed[i]) continue;
+      const double m = p.mass[i];
+      p.fx[i] += m * g_.x();
+      p.fy[i] += m * g_.y();
+      p.fz[i] += m * g_.z();
+      power += m * (g_.x() * p.vx[i] + g_.y() * p.vy[i] + g_.z() * p.vz[i]);
+    }
+    work_ += power * dt;
+  }
+  double work() const { return work_; }
+  /// Gravity is a body force: the ledger books it as E_body, not E_boundary.
+  static constexpr bool is_body_force = true;
+  const Vec3& acceleration() const { return g_; }
+
+ private:
+  Vec3 g_;
+  double work_ = 0.0;
+};
+
+}  // namespace sfrcdem::boundary

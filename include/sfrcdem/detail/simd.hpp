@@ -1,0 +1,20 @@
+#pragma once
+// The one header that includes xsimd. Particle loops step through the padded columns of
+// core::ParticleStore in whole batches (the padding is a multiple of every batch width).
+#include <xsimd/xsimd.hpp>
+
+#include "sfrcdem/core/particle_store.hpp"
+
+namespace sfrcdem::detail {
+
+using Batch = xsimd::batch<double>;
+inline constexpr std::size_t kBatchSize = Batch::size;
+static_assert(core::kSimdPadding % kBatchSize == 0, "padding must hold whole SIMD batches");
+
+inline Batch load(const double* p) { return Batch::load_aligned(p); }
+inline void store(double* p, const Batch& b) { b.store_aligned(p); }
+inline Batch abs(const Batch& b) { return xsimd::abs(b); }
+inline Batch sign(const Batch& b) { return xsimd::sign(b); }  // −1, 0 or +1
+inline double reduce_add(const Batch& b) { return xsimd::hadd(b); }
+
+}  // namespace sfrcdem::detail

@@ -1,0 +1,73 @@
+#pragma once
+// PFC's centred-difference scheme with local non-viscous damping (MODEL.md §4.2, §4.4).
+// Velocities live at half steps: v^{n+½} = v^{n−½} + dt·(F + F_d)/m_i, x^{n+1} = x^n + dt·v^{n+½},
+// with the damping force per degree of freedom F_d = −α·|F|·sign(v̂), v̂ = v^{n−½} + ½dt·F/m_i
+// (YADE's estimate of v^n). The same for moments and angular velocities. Damping energy
+// E_damp += −F_d·v^{n+½}·dt (≥ 0). With α = 0 the trajectory is that of velocity Verlet; the
+// velocities held between steps are the half-step ones.
+#include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/particle_store.hpp"
+#include "sfrcdem/detail/simd.hpp"
+
+namespace sfrcdem::integrator {
+
+class CentralDifference {
+ public:
+  static constexpr bool synchronized_velocities = false;
+  static constexpr const char* name = "central_difference";
+
+  explicit CentralDifference(double local_damping = 0.0) : alpha_(local_damping) {
+    require(local_damping >= 0 && local_damping < 1, "integrator.local_damping", "in [0, 1)", local_damping);
+  }
+  double local_damping() const { return alpha_; }
+
+  void pre_force(core::ParticleStore& p, double dt) {
+    using detail::Batch;
+    const Batch d(dt);
+    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+      detail::store(&p.x[i], detail::load(&p.x[i]) + d * detail::load(&p.vx[i]));
+      detail::store(&p.y[i], detail::load(&p.y[i]) + d * detail::load(&p.vy[i]));
+      detail::store(&p.z[i], detail::load(&p.z[i]) + d * detail::load(&p.vz[i]));
+    }
+  }
+
+  void post_force(core::ParticleStore& p, double dt) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!p.fixed[i]) continue;
+      constraint_work_ -= dt * (p.fx[i] * p.vx[i] + p.fy[i] * p.vy[i] + p.fz[i] * p.vz[i] +
+                                p.tx[i] * p.wx[i] + p.ty[i] * p.wy[i] + p.tz[i] * p.wz[i]);
+    }
+    using detail::Batch;
+    const Batch d(dt), half(0.5 * dt), alpha(alpha_);
+    Batch dissipated(0.0);
+    auto update = [&](double* v, const double* f, const Batch& inv) {
+      const Batch force = detail::load(f);
+      const Batch v_old = detail::load(v);
+      const Batch damping = -alpha * detail::abs(force) * detail::sign(v_old + half * force * inv);
+      const Batch v_new = v_old + d * (force + damping) * inv;
+      detail::store(v, v_new);
+      dissipated -= damping * v_new * d * xsimd::select(inv > Batch(0.0), Batch(1.0), Batch(0.0));
+    };
+    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+      const Batch im = detail::load(&p.inv_mass[i]), ii = detail::load(&p.inv_inertia[i]);
+      update(&p.vx[i], &p.fx[i], im);
+      update(&p.vy[i], &p.fy[i], im);
+      update(&p.vz[i], &p.fz[i], im);
+      update(&p.wx[i], &p.tx[i], ii);
+      update(&p.wy[i], &p.ty[i], ii);
+      update(&p.wz[i], &p.tz[i], ii);
+    }
+    damping_energy_ += detail::reduce_add(dissipated);
+  }
+
+  /// Energy removed by local damping so far [J].
+  double dissipated_energy() const { return damping_energy_; }
+  double constraint_work() const { return constraint_work_; }
+
+ private:
+  double alpha_ = 0.0;
+  double damping_energy_ = 0.0;
+  double constraint_work_ = 0.0;
+};
+
+}  // namespace sfrcdem::integrator

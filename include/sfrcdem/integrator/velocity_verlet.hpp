@@ -1,0 +1,66 @@
+#pragma once
+// Velocity Verlet (MODEL.md §4.2): v ← v + ½dt·F/m_i; x ← x + dt·v; (forces); v ← v + ½dt·F/m_i.
+// Velocities are synchronised with positions after each step, so the kinetic energy is that
+// of time t_n, and with trapezoidal work terms the energy ledger closes up to the bounded
+// term dt²/(8m)·(|F^{n+1}|² − |F^n|²) (docs/energy.md). No damping: this is the scheme for
+// dynamics and for energy checks. Balls rotate with the isotropic inertia, ω ← ω + ½dt·M/I.
+// The first half-kick of a run uses the force left in the store (zero for a fresh store).
+#include "sfrcdem/core/particle_store.hpp"
+#include "sfrcdem/detail/simd.hpp"
+
+namespace sfrcdem::integrator {
+
+class VelocityVerlet {
+ public:
+  static constexpr bool synchronized_velocities = true;
+  static constexpr const char* name = "velocity_verlet";
+
+  void pre_force(core::ParticleStore& p, double dt) {
+    book_constraint_work(p, dt);
+    kick(p, 0.5 * dt);
+    drift(p, dt);
+  }
+  void post_force(core::ParticleStore& p, double dt) {
+    kick(p, 0.5 * dt);
+    book_constraint_work(p, dt);
+  }
+  double dissipated_energy() const { return 0.0; }
+  /// Work done on the free particles by the imposed motion of fixed ones [J].
+  double constraint_work() const { return constraint_work_; }
+
+ private:
+  static void kick(core::ParticleStore& p, double h) {
+    using detail::Batch;
+    const Batch hb(h);
+    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+      const Batch im = detail::load(&p.inv_mass[i]), ii = detail::load(&p.inv_inertia[i]);
+      detail::store(&p.vx[i], detail::load(&p.vx[i]) + hb * detail::load(&p.fx[i]) * im);
+      detail::store(&p.vy[i], detail::load(&p.vy[i]) + hb * detail::load(&p.fy[i]) * im);
+      detail::store(&p.vz[i], detail::load(&p.vz[i]) + hb * detail::load(&p.fz[i]) * im);
+      detail::store(&p.wx[i], detail::load(&p.wx[i]) + hb * detail::load(&p.tx[i]) * ii);
+      detail::store(&p.wy[i], detail::load(&p.wy[i]) + hb * detail::load(&p.ty[i]) * ii);
+      detail::store(&p.wz[i], detail::load(&p.wz[i]) + hb * detail::load(&p.tz[i]) * ii);
+    }
+  }
+  static void drift(core::ParticleStore& p, double dt) {
+    using detail::Batch;
+    const Batch d(dt);
+    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+      detail::store(&p.x[i], detail::load(&p.x[i]) + d * detail::load(&p.vx[i]));
+      detail::store(&p.y[i], detail::load(&p.y[i]) + d * detail::load(&p.vy[i]));
+      detail::store(&p.z[i], detail::load(&p.z[i]) + d * detail::load(&p.vz[i]));
+    }
+  }
+  /// Half of −F·Δx for each fixed particle, with F the force on it at either end of the step.
+  void book_constraint_work(const core::ParticleStore& p, double dt) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!p.fixed[i]) continue;
+      constraint_work_ -= 0.5 * dt * (p.fx[i] * p.vx[i] + p.fy[i] * p.vy[i] + p.fz[i] * p.vz[i] +
+                                      p.tx[i] * p.wx[i] + p.ty[i] * p.wy[i] + p.tz[i] * p.wz[i]);
+    }
+  }
+
+  double constraint_work_ = 0.0;
+};
+
+}  // namespace sfrcdem::integrator

@@ -1,0 +1,402 @@
+#pragma once
+// The one place where policies meet (DESIGN.md §1):
+//   Simulation<ContactLaws<L...>, Integrator, Boundaries...>
+// One step:
+//   integrator.pre_force → neighbour list rebuilt if some particle moved > skin/2 → forces
+//   cleared → new contacts detected on the listed pairs → for each law, its force loop over
+//   its own contacts (contacts whose law lets go are removed) → boundaries.apply →
+//   integrator.post_force.
+// Piece 1 of a ball–ball contact is the lower index, so results do not depend on the order
+// in which pairs are found; forces are added in contact order, which is deterministic.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "sfrcdem/concepts.hpp"
+#include "sfrcdem/contact/contact_geometry.hpp"
+#include "sfrcdem/core/contact_list.hpp"
+#include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/group_table.hpp"
+#include "sfrcdem/core/particle_store.hpp"
+#include "sfrcdem/neighbor/verlet_list.hpp"
+#include "sfrcdem/observe/energy_ledger.hpp"
+#include "sfrcdem/observe/progress.hpp"
+
+namespace sfrcdem {
+
+/// The compile-time set of contact laws of a simulation.
+template <ContactLaw... Laws>
+struct ContactLaws {
+  static constexpr std::size_t size = sizeof...(Laws);
+};
+
+struct SimulationOptions {
+  double skin = 0.0;                   ///< Verlet skin [m]; 0 picks 0.1·(mean radius) at the first build
+  double time_step_safety = 0.8;       ///< f in dt ≤ f·dt_crit (MODEL.md §4.5) [-]
+  bool check_time_step = true;         ///< re-check dt against the estimate at every rebuild
+  bool progress = false;               ///< progress lines on stderr in run()
+};
+
+/// Result of the critical time-step estimate.
+struct TimeStepEstimate {
+  double critical = std::numeric_limits<double>::infinity();  ///< dt_crit [s], before the safety factor
+  std::size_t particle = 0;                                    ///< the limiting particle
+  bool rotational = false;                                     ///< limited by a rotational DOF
+};
+
+template <class LawSet, class Integrator, class... Boundaries>
+class Simulation;
+
+template <ContactLaw... Laws, class Integ, class... Boundaries>
+class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
+ public:
+  using Store = core::ParticleStore;
+  using Groups = core::GroupTable<Laws...>;
+  static constexpr std::size_t law_count = sizeof...(Laws);
+  static_assert(law_count >= 1 && law_count < 16, "between 1 and 15 contact laws");
+  static_assert(Integrator<Integ, Store>, "the integrator does not satisfy sfrcdem::Integrator");
+  static_assert((Boundary<Boundaries, Store> && ...), "a boundary does not satisfy sfrcdem::Boundary");
+
+  Simulation(Store particles, Groups groups, Integ integrator, Boundaries... boundaries)
+      : particles_(std::move(particles)),
+        groups_(std::move(groups)),
+        integrator_(std::move(integrator)),
+        boundaries_(std::move(boundaries)...) {
+    tallies_.resize(groups_.groups().size());
+    max_reference_gap_ = 0.0;
+    for_each_law([&]<std::size_t I>() {
+      for (const auto& p : groups_.template params<I>())
+        if constexpr (requires { p.reference_gap; }) max_reference_gap_ = std::max(max_reference_gap_, p.reference_gap);
+        else if constexpr (requires { p.linear.reference_gap; })
+          max_reference_gap_ = std::max(max_reference_gap_, p.linear.reference_gap);
+    });
+    for (std::size_t i = 0; i < particles_.size(); ++i) (void)groups_.group(particles_.phase[i], particles_.phase[i]);
+  }
+
+  // ---- access ---------------------------------------------------------------------------
+  Store& particles() { return particles_; }
+  const Store& particles() const { return particles_; }
+  const Groups& groups() const { return groups_; }
+  Integ& integrator() { return integrator_; }
+  SimulationOptions& options() { return options_; }
+  template <std::size_t I>
+  auto& boundary() { return std::get<I>(boundaries_); }
+  template <class B>
+  B& boundary() { return std::get<B>(boundaries_); }
+  template <class L>
+  const core::ContactList<L>& contacts() const { return std::get<core::law_index<L, Laws...>()>(contacts_); }
+  template <class L>
+  core::ContactList<L>& contacts() { return std::get<core::law_index<L, Laws...>()>(contacts_); }
+  template <class L>
+  const typename L::Params& params_of(std::size_t c) const {
+    constexpr std::size_t I = core::law_index<L, Laws...>();
+    return groups_.template params<I>()[std::get<I>(contacts_).params[c]];
+  }
+  const neighbor::VerletList& neighbors() const { return neighbors_; }
+  double time() const { return time_; }
+  std::uint64_t step_count() const { return steps_; }
+  std::size_t contact_count() const {
+    std::size_t n = 0;
+    for_each_law([&]<std::size_t I>() { n += std::get<I>(contacts_).size(); });
+    return n;
+  }
+
+  // ---- stepping -------------------------------------------------------------------------
+  void step(double dt) {
+    if (!(dt > 0) || !std::isfinite(dt)) throw InputError("time step must be > 0 and finite, got " + detail::format_value(dt));
+    if (!ledger_started_) start_ledger();
+    integrator_.pre_force(particles_, dt);
+    time_ += dt;
+    ++steps_;
+    if (neighbors_.needs_rebuild(particles_)) rebuild(dt);
+    particles_.clear_forces();
+    detect_new_contacts(dt);
+    for_each_law([&]<std::size_t I>() { law_forces<I>(dt); });
+    std::apply([&](auto&... b) { (b.apply(particles_, time_, dt), ...); }, boundaries_);
+    integrator_.post_force(particles_, dt);
+  }
+
+  /// Runs `steps` steps of `dt` after checking dt against the stable time step.
+  template <class Observer>
+  void run(std::size_t steps, double dt, Observer&& observer) {
+    check_time_step(dt);
+    observe::Progress progress(options_.progress);
+    progress.start(steps);
+    for (std::size_t s = 0; s < steps; ++s) {
+      step(dt);
+      observer(*this);
+      progress.update(s + 1, time_);
+    }
+  }
+  void run(std::size_t steps, double dt) {
+    run(steps, dt, [](const Simulation&) {});
+  }
+
+  // ---- time step ------------------------------------------------------------------------
+  /// dt_crit = min over free bodies of √(m_i/k_tran) and √(I_i/k_rot) (MODEL.md §4.5), from the
+  /// current contacts (walls included).
+  TimeStepEstimate critical_time_step() const {
+    const std::size_t n = particles_.size();
+    std::vector<double> kt(n, 0.0), kr(n, 0.0);
+    for_each_law([&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      const auto& cl = std::get<I>(contacts_);
+      const auto& params = groups_.template params<I>();
+      for (std::size_t c = 0; c < cl.size(); ++c) {
+        const contact::ContactStiffness s = L::stiffness(params[cl.params[c]], cl.state[c]);
+        const std::uint32_t a = cl.i[c], b = cl.j[c];
+        kt[a] += s.translational, kt[b] += s.translational;
+        kr[a] += s.rotational + s.shear * particles_.radius[a] * particles_.radius[a];
+        kr[b] += s.rotational + s.shear * particles_.radius[b] * particles_.radius[b];
+      }
+    });
+    std::apply([&](const auto&... b) {
+      ([&] { if constexpr (requires { b.add_stiffness(particles_, kt, kr); }) b.add_stiffness(particles_, kt, kr); }(), ...);
+    }, boundaries_);
+    TimeStepEstimate e;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (particles_.fixed[i]) continue;
+      if (kt[i] > 0) {
+        const double t = std::sqrt(particles_.inertial_mass(i) / kt[i]);
+        if (t < e.critical) e = {t, i, false};
+      }
+      if (kr[i] > 0) {
+        const double t = std::sqrt(particles_.density_scale[i] * particles_.inertia[i] / kr[i]);
+        if (t < e.critical) e = {t, i, true};
+      }
+    }
+    return e;
+  }
+
+  /// Throws SimulationError naming the limiting particle if dt > safety·dt_crit.
+  void check_time_step(double dt) const {
+    const TimeStepEstimate e = critical_time_step();
+    const double limit = options_.time_step_safety * e.critical;
+    if (dt > limit) {
+      throw SimulationError(particle_context(e.particle) + "time step " + detail::format_value(dt) +
+                            " s is above the stable limit " + detail::format_value(limit) + " s (" +
+                            detail::format_value(options_.time_step_safety) + " x critical " +
+                            detail::format_value(e.critical) + " s, " +
+                            (e.rotational ? "rotational" : "translational") +
+                            " degree of freedom): reduce the time step or use density scaling");
+    }
+  }
+
+  // ---- energy ---------------------------------------------------------------------------
+  observe::EnergyReport energy() const {
+    observe::EnergyReport r;
+    r.initial = initial_energy_;
+    r.kinetic_by_phase.assign(groups_.phase_count(), 0.0);
+    for (std::size_t i = 0; i < particles_.size(); ++i) {
+      const double e = 0.5 * particles_.mass[i] * particles_.velocity(i).squaredNorm() +
+                       0.5 * particles_.inertia[i] * particles_.angular_velocity(i).squaredNorm();
+      r.kinetic += e;
+      if (particles_.phase[i] < r.kinetic_by_phase.size()) r.kinetic_by_phase[particles_.phase[i]] += e;
+    }
+    r.groups.resize(groups_.groups().size());
+    for (std::size_t g = 0; g < r.groups.size(); ++g) {
+      r.groups[g].name = groups_.groups()[g].name;
+      r.groups[g].dissipated = tallies_[g];
+    }
+    for_each_law([&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      const auto& cl = std::get<I>(contacts_);
+      const auto& params = groups_.template params<I>();
+      for (std::size_t c = 0; c < cl.size(); ++c)
+        r.groups[cl.group[c]].strain += L::strain_energy(params[cl.params[c]], cl.state[c]);
+    });
+    std::apply([&](const auto&... b) {
+      ([&] {
+        if constexpr (requires { b.tally(); b.strain_energy(); b.name(); })
+          r.groups.push_back({b.name(), b.strain_energy(), b.tally()});
+        if constexpr (std::remove_cvref_t<decltype(b)>::is_body_force) r.body_work += b.work();
+        else r.boundary_work += b.work();
+      }(), ...);
+    }, boundaries_);
+    for (const observe::GroupEnergy& g : r.groups) {
+      r.strain += g.strain;
+      r.slip += g.dissipated.slip;
+      r.dashpot += g.dissipated.dashpot;
+      r.softening += g.dissipated.softening;
+      r.broken += g.dissipated.broken;
+    }
+    r.local_damping = integrator_.dissipated_energy();
+    r.boundary_work += integrator_.constraint_work();
+    return r;
+  }
+
+  // ---- memory ---------------------------------------------------------------------------
+  std::size_t bytes() const {
+    std::size_t b = particles_.bytes() + neighbors_.bytes() + pair_contact_.capacity() * sizeof(std::uint32_t);
+    for_each_law([&]<std::size_t I>() { b += std::get<I>(contacts_).bytes(); });
+    std::apply([&](const auto&... w) { ([&] { if constexpr (requires { w.bytes(); }) b += w.bytes(); }(), ...); },
+               boundaries_);
+    return b;
+  }
+
+ private:
+  static constexpr std::uint32_t kNoContact = std::numeric_limits<std::uint32_t>::max();
+  static constexpr std::uint32_t encode(std::size_t law, std::size_t c) {
+    return static_cast<std::uint32_t>(law << 28 | c);
+  }
+
+  template <class F>
+  static void for_each_law(F&& f) {
+    [&]<std::size_t... I>(std::index_sequence<I...>) { (f.template operator()<I>(), ...); }(
+        std::make_index_sequence<law_count>{});
+  }
+  /// Calls f.template operator()<I>() for the runtime law index `law`.
+  template <class F>
+  static void dispatch_law(std::size_t law, F&& f) {
+    for_each_law([&]<std::size_t I>() {
+      if (I == law) f.template operator()<I>();
+    });
+  }
+
+  void start_ledger() {
+    ledger_started_ = true;
+    const observe::EnergyReport r = energy();
+    initial_energy_ = r.kinetic + r.strain;
+  }
+
+  contact::ContactGeometry geometry(std::uint32_t a, std::uint32_t b, double dt) const {
+    const Store& p = particles_;
+    contact::ContactGeometry g;
+    const Vec3 xa = p.position(a), xb = p.position(b);
+    const Vec3 d = xb - xa;
+    const double dist = d.norm();
+    g.normal = dist > 0 ? (d / dist).eval() : Vec3::UnitZ().eval();
+    g.radius1 = p.radius[a];
+    g.radius2 = p.radius[b];
+    g.gap = dist - g.radius1 - g.radius2;
+    g.point = xa + (g.radius1 + 0.5 * g.gap) * g.normal;
+    const Vec3 wa = p.angular_velocity(a), wb = p.angular_velocity(b);
+    const Vec3 v_rel = (p.velocity(b) + wb.cross(g.point - xb)) - (p.velocity(a) + wa.cross(g.point - xa));
+    g.displacement_increment = v_rel * dt;
+    g.rotation_increment = (wb - wa) * dt;
+    g.twist_angle = 0.5 * dt * (wa + wb).dot(g.normal);
+    const double inv = p.inv_mass[a] + p.inv_mass[b];
+    g.effective_mass = inv > 0 ? 1.0 / inv : 0.5 * (p.inertial_mass(a) + p.inertial_mass(b));
+    return g;
+  }
+
+  void rebuild(double dt) {
+    particles_.check_finite();
+    if (options_.skin <= 0) {
+      double sum = 0.0;
+      for (std::size_t i = 0; i < particles_.size(); ++i) sum += particles_.radius[i];
+      options_.skin = particles_.size() ? 0.1 * sum / static_cast<double>(particles_.size()) : 0.0;
+    }
+    neighbors_.set_skin(options_.skin);
+    const Store& p = particles_;
+    neighbors_.build(p, [&](std::size_t a, std::size_t b) { return p.body[a] >= 0 && p.body[a] == p.body[b]; });
+    pair_contact_.assign(neighbors_.pair_count(), kNoContact);
+    for_each_law([&]<std::size_t I>() {
+      auto& cl = std::get<I>(contacts_);
+      for (std::size_t c = 0; c < cl.size(); ++c) {
+        cl.pair[c] = neighbors_.find(cl.i[c], cl.j[c]);
+        if (cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = encode(I, c);
+      }
+    });
+    std::apply([&](auto&... b) {
+      ([&] { if constexpr (requires { b.on_neighbor_rebuild(particles_, options_.skin); })
+               b.on_neighbor_rebuild(particles_, options_.skin); }(), ...);
+    }, boundaries_);
+    if (options_.check_time_step && steps_ > 1) check_time_step(dt);
+  }
+
+  void detect_new_contacts(double dt) {
+    const Store& p = particles_;
+    const auto& offsets = neighbors_.offsets();
+    const auto& nbr = neighbors_.neighbors();
+    const double reach_extra = max_reference_gap_;
+    const std::size_t n = neighbors_.particle_count();
+    for (std::size_t a = 0; a < n; ++a) {
+      const double xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius[a] + reach_extra;
+      for (std::uint32_t k = offsets[a]; k < offsets[a + 1]; ++k) {
+        if (pair_contact_[k] != kNoContact) continue;
+        const std::uint32_t b = nbr[k];
+        const double dx = p.x[b] - xa, dy = p.y[b] - ya, dz = p.z[b] - za;
+        const double reach = ra + p.radius[b];
+        if (dx * dx + dy * dy + dz * dz > reach * reach) continue;
+        create_contact(static_cast<std::uint32_t>(a), b, k, dt);
+      }
+    }
+  }
+
+  void create_contact(std::uint32_t a, std::uint32_t b, std::uint32_t slot, double dt) {
+    const std::uint16_t pa = particles_.phase[a], pb = particles_.phase[b];
+    const core::LawChoice choice = groups_.unbonded(pa, pb);
+    const std::uint32_t group = groups_.group(pa, pb);
+    const contact::ContactGeometry g = geometry(a, b, dt);
+    dispatch_law(choice.law, [&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      const auto& params = groups_.template params<I>()[choice.params];
+      typename L::State s;
+      L::initialize(params, g, s);
+      if (!L::keeps_contact(params, g, s)) return;
+      auto& cl = std::get<I>(contacts_);
+      const std::size_t c = cl.add(a, b, group, choice.params, slot, s);
+      pair_contact_[slot] = encode(I, c);
+    });
+  }
+
+  template <std::size_t I>
+  void law_forces(double dt) {
+    using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+    auto& cl = std::get<I>(contacts_);
+    const auto& params = groups_.template params<I>();
+    Store& p = particles_;
+    removals_.clear();
+    for (std::size_t c = 0; c < cl.size(); ++c) {
+      const std::uint32_t a = cl.i[c], b = cl.j[c];
+      const contact::ContactGeometry g = geometry(a, b, dt);
+      const auto& prm = params[cl.params[c]];
+      if (!L::keeps_contact(prm, g, cl.state[c])) {
+        removals_.push_back(c);
+        continue;
+      }
+      const contact::ContactForce f = L::force(prm, g, cl.state[c], dt, tallies_[cl.group[c]]);
+      // f acts on piece 2 (b); piece 1 (a) gets the opposite force and moment.
+      p.fx[a] -= f.force.x(), p.fy[a] -= f.force.y(), p.fz[a] -= f.force.z();
+      p.fx[b] += f.force.x(), p.fy[b] += f.force.y(), p.fz[b] += f.force.z();
+      const Vec3 ta = -f.moment - (g.point - p.position(a)).cross(f.force);
+      const Vec3 tb = f.moment + (g.point - p.position(b)).cross(f.force);
+      p.add_torque(a, ta);
+      p.add_torque(b, tb);
+    }
+    // Back to front, so indices still to be removed are not moved by an earlier swap.
+    for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) remove_contact<I>(*it);
+  }
+
+  template <std::size_t I>
+  void remove_contact(std::size_t c) {
+    auto& cl = std::get<I>(contacts_);
+    if (cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = kNoContact;
+    const std::size_t moved = cl.swap_remove(c);
+    if (moved != c && cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = encode(I, c);
+  }
+
+  Store particles_;
+  Groups groups_;
+  Integ integrator_;
+  std::tuple<Boundaries...> boundaries_;
+  std::tuple<core::ContactList<Laws>...> contacts_;
+  neighbor::VerletList neighbors_;
+  std::vector<std::uint32_t> pair_contact_;  ///< per neighbour-list slot: encoded (law, contact)
+  std::vector<contact::EnergyTally> tallies_;  ///< per contact group
+  std::vector<std::size_t> removals_;
+  SimulationOptions options_;
+  double max_reference_gap_ = 0.0;
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  bool ledger_started_ = false;
+  double initial_energy_ = 0.0;
+};
+
+}  // namespace sfrcdem
