@@ -224,9 +224,12 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       r.dashpot += g.dissipated.dashpot;
       r.softening += g.dissipated.softening;
       r.broken += g.dissipated.broken;
+      r.transition += g.dissipated.transition;
     }
     r.local_damping = integrator_.dissipated_energy();
     r.boundary_work += integrator_.constraint_work();
+    // Before the first step the ledger starts from the state as it is now.
+    if (!ledger_started_) r.initial = r.kinetic + r.strain;
     return r;
   }
 
@@ -358,6 +361,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       const contact::ContactGeometry g = geometry(a, b, dt);
       const auto& prm = params[cl.params[c]];
       if (!L::keeps_contact(prm, g, cl.state[c])) {
+        if constexpr (requires { L::release(prm, g, cl.state[c], tallies_[0]); })
+          L::release(prm, g, cl.state[c], tallies_[cl.group[c]]);
         removals_.push_back(c);
         continue;
       }

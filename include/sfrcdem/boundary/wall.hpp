@@ -112,6 +112,8 @@ class Wall {
         Law::initialize(params_, g, states_[k]);
         active_[k] = 1;
       } else if (!Law::keeps_contact(params_, g, states_[k])) {
+        if constexpr (requires { Law::release(params_, g, states_[k], tally_); })
+          Law::release(params_, g, states_[k], tally_);
         active_[k] = 0;
         continue;
       }

@@ -48,15 +48,20 @@ struct EnergyTally {
   double dashpot = 0.0;  ///< viscous dashpots [J]
   double softening = 0.0;  ///< soft-bond damage [J]
   double broken = 0.0;   ///< stored energy removed with a breaking bond [J]
+  /// On the step a contact starts or ends, the trapezoidal work of its springs differs from
+  /// their stored energy by an O(dt) amount (the contact is on for only part of the step);
+  /// booked here so the ledger closes, and small when dt resolves the contacts [J].
+  double transition = 0.0;
 
   EnergyTally& operator+=(const EnergyTally& o) {
     slip += o.slip;
     dashpot += o.dashpot;
     softening += o.softening;
     broken += o.broken;
+    transition += o.transition;
     return *this;
   }
-  double total() const { return slip + dashpot + softening + broken; }
+  double total() const { return slip + dashpot + softening + broken + transition; }
 };
 
 }  // namespace sfrcdem::contact

@@ -140,10 +140,12 @@ struct LinearPart {
     const double limit = p.friction * fn;
     const double magnitude = shear.norm();
     s.slipping = magnitude > limit;
+    double tally_slip_of_step = 0.0;
     if (s.slipping) {
       shear *= magnitude > 0 ? limit / magnitude : 0.0;
       const Vec3 slip = corr * dd_s + (s.ks > 0 ? (shear - shear_old) / s.ks : Vec3::Zero().eval());
-      tally.slip += -std::min(0.0, (0.5 * (shear + shear_old)).dot(slip));
+      tally_slip_of_step = -std::min(0.0, (0.5 * (shear + shear_old)).dot(slip));
+      tally.slip += tally_slip_of_step;
     }
 
     double fd_n = -s.cn * dd_n / dt;
@@ -154,11 +156,30 @@ struct LinearPart {
     const Vec3 dashpot = fd_n * n + fd_s;
     tally.dashpot += -0.5 * (dashpot + s.dashpot_force).dot(dd);
 
+    const bool starting = !s.active;
     s.normal_force = fn;
     s.shear_force = shear;
     s.dashpot_force = dashpot;
     s.active = true;
+    if (starting) {
+      // The springs took −½·F·Δd from the particles this step (their force was 0 before);
+      // what of it is neither stored nor slipped is the onset mismatch.
+      const double slipped = s.slipping ? tally_slip_of_step : 0.0;
+      tally.transition += -0.5 * (fn * n + shear).dot(dd) - strain_energy(s) - slipped;
+    }
     return {(fn + fd_n) * n + shear + fd_s, Vec3::Zero()};
+  }
+
+  /// Books the last half step of a contact that ends this step: its dashpot force of the
+  /// previous step acts, in the integrator's trapezoidal work, over half of this step's
+  /// displacement, and that work is dissipated like any other dashpot work.
+  /// The springs' stored energy leaves the state; ½·F_spring·Δd of it goes to the particles,
+  /// the rest is the release mismatch.
+  static void release(const LinearState& s, const ContactGeometry& g, EnergyTally& tally) {
+    if (!s.active) return;
+    const Vec3& dd = g.displacement_increment;
+    tally.dashpot += -0.5 * s.dashpot_force.dot(dd);
+    tally.transition += strain_energy(s) - 0.5 * (s.normal_force * s.normal + s.shear_force).dot(dd);
   }
 
   static double strain_energy(const LinearState& s) {
@@ -190,6 +211,9 @@ struct Linear {
   /// An unbonded contact lives while the notional surfaces touch.
   static bool keeps_contact(const Params& p, const ContactGeometry& g, const State&) {
     return LinearPart::engaged(p, g);
+  }
+  static void release(const Params&, const ContactGeometry& g, const State& s, EnergyTally& t) {
+    LinearPart::release(s, g, t);
   }
   static double strain_energy(const Params&, const State& s) { return LinearPart::strain_energy(s); }
   static ContactStiffness stiffness(const Params& p, const State& s) { return LinearPart::stiffness(p, s); }

@@ -21,6 +21,7 @@ struct EnergyReport {
   double kinetic = 0.0;          ///< ½mv² + ½Iω², real masses [J]
   double strain = 0.0;           ///< springs and bonds [J]
   double slip = 0.0, dashpot = 0.0, softening = 0.0, broken = 0.0;  ///< [J]
+  double transition = 0.0;       ///< contact start/end mismatch, O(dt) (EnergyTally::transition) [J]
   double local_damping = 0.0;    ///< [J]
   double boundary_work = 0.0;    ///< by walls and imposed particle motion on the particles [J]
   double body_work = 0.0;        ///< by body forces (gravity) [J]
@@ -28,7 +29,7 @@ struct EnergyReport {
   std::vector<GroupEnergy> groups;
   std::vector<double> kinetic_by_phase;  ///< [J], indexed by phase id
 
-  double dissipated() const { return slip + dashpot + softening + broken + local_damping; }
+  double dissipated() const { return slip + dashpot + softening + broken + transition + local_damping; }
   double input() const { return initial + boundary_work + body_work; }
   double residual() const { return input() - (kinetic + strain + dissipated()); }
 };

@@ -1,0 +1,113 @@
+#pragma once
+// What the two bonded laws (linear_parallel_bond.hpp, soft_bond.hpp) share: the bond cross
+// section, the bond status codes, the break record the engine reads, and the peripheral
+// stresses and Mohr–Coulomb shear strength (MODEL.md §2.2, §2.5, §2.7, §6).
+//
+// Cross section (3D), fixed when the bond is installed:
+//   R̄ = λ·min(R1, R2) (ball–ball), R̄ = λ·R1 (ball–wall);  A = π R̄²,  I = π R̄⁴/4,  J = 2I
+// Peripheral stresses (tension positive), from the bond force F̄ = F̄n·n + F̄s on piece 2
+// (F̄n compressive positive) and the bond moment M̄ = M̄t·n + M̄b:
+//   σ̄ = −F̄n/A + β·|M̄b|·R̄/I        τ̄ = |F̄s|/A + β·|M̄t|·R̄/J        σ_avg = −F̄n/A
+// Shear strength (PFC 5+ Mohr–Coulomb with the tensile cap of the Itasca source):
+//   τ̄c = c − σ_avg·tan φ   if σ_avg ≤ σc,   else c − σc·tan φ
+// The shear strength uses the average normal stress, not σ̄: bending does not weaken a bond in
+// shear, compression strengthens it, tension weakens it.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+#include "sfrcdem/contact/contact_geometry.hpp"
+
+namespace sfrcdem::contact {
+
+/// R̄, A, I, J of a bond (3D circular cross section).
+struct BondSection {
+  double radius = 0.0;   ///< R̄ [m]
+  double area = 0.0;     ///< A [m²]
+  double inertia = 0.0;  ///< I [m⁴], about an in-plane axis
+  double polar = 0.0;    ///< J [m⁴], about the normal
+
+  /// The section of a bond with radius multiplier λ between the pieces of `g`. A wall has an
+  /// infinite radius, so min(R1, R2) is R1 there, as MODEL.md §2.2 asks.
+  static BondSection of(double radius_multiplier, const ContactGeometry& g) {
+    BondSection b;
+    b.radius = radius_multiplier * g.min_radius();
+    const double r2 = b.radius * b.radius;
+    b.area = std::numbers::pi * r2;
+    b.inertia = 0.25 * b.area * r2;
+    b.polar = 2.0 * b.inertia;
+    return b;
+  }
+};
+
+/// Bond status. The first four are PFC's `pb_state` codes; the soft bond adds two.
+enum class BondStatus : std::uint8_t {
+  never_bonded = 0,     ///< an unbonded contact of a bonded law (PFC pb_state 0)
+  broken_tension = 1,   ///< broke in tension (pb_state 1)
+  broken_shear = 2,     ///< broke in shear (pb_state 2)
+  bonded = 3,           ///< intact bond (pb_state 3)
+  softening = 4,        ///< soft bond past its tensile strength, still carrying load
+  broken_softening = 5  ///< soft bond removed at the end of its softening branch
+};
+
+/// Why a bond was removed. `tension` and `softening_exhausted` are both tensile cracks (PFC
+/// reports mode 1 for both); the distinction tells a brittle break from a ductile one.
+enum class BreakMode : std::uint8_t { none = 0, tension = 1, shear = 2, softening_exhausted = 3 };
+
+/// True for the modes PFC's crack tracking puts in its tension set.
+constexpr bool is_tensile(BreakMode m) { return m == BreakMode::tension || m == BreakMode::softening_exhausted; }
+
+/// What `force` records on the step a bond breaks (MODEL.md §6: the arguments of PFC's
+/// `bond_break` event). Position, normal and bodies are the engine's; the radius is in the state.
+struct BondBreak {
+  bool pending = false;               ///< set by force(); the engine clears it after reading
+  BreakMode mode = BreakMode::none;
+  double sigma = 0.0;     ///< σ̄ [Pa], peripheral normal stress at break, tension positive
+  double tau = 0.0;       ///< τ̄ [Pa], peripheral shear stress at break
+  double strength = 0.0;  ///< the strength exceeded [Pa]: σc (tension), τ̄c (shear), γσc (softening)
+  double energy = 0.0;    ///< bond strain energy released [J], updated values of the break step
+};
+
+/// The stresses a bond reports (PFC pb_sigma, pb_tau, pb_shear / sb_sigma, sb_tau, sb_shear).
+struct BondStresses {
+  double sigma = 0.0;           ///< σ̄ [Pa], tension positive
+  double tau = 0.0;             ///< τ̄ [Pa]
+  double average_normal = 0.0;  ///< σ_avg = −F̄n/A [Pa], tension positive
+  double shear_strength = 0.0;  ///< τ̄c [Pa]
+};
+
+/// Strengths of a bond, in the form the checks use (tan φ computed once per call).
+struct BondStrength {
+  double tensile = 0.0;   ///< σc [Pa]
+  double cohesion = 0.0;  ///< c [Pa]
+  double tan_phi = 0.0;   ///< tan φ [-]
+
+  static BondStrength of(double tensile_strength, double cohesion, double friction_angle_degrees) {
+    return {tensile_strength, cohesion, std::tan(friction_angle_degrees * std::numbers::pi / 180.0)};
+  }
+  /// τ̄c(σ_avg) with the cap at σc (MODEL.md §2.5).
+  double shear_strength(double average_normal) const {
+    return cohesion - tan_phi * std::min(average_normal, tensile);
+  }
+};
+
+/// σ̄, τ̄, σ_avg and τ̄c of a bond carrying (normal_force, shear_force, twisting_moment,
+/// bending_moment); β is the moment-contribution factor.
+inline BondStresses bond_stresses(const BondSection& b, const BondStrength& strength, double beta,
+                                  double normal_force, const Vec3& shear_force, double twisting_moment,
+                                  const Vec3& bending_moment) {
+  BondStresses s;
+  s.average_normal = -normal_force / b.area;
+  s.sigma = s.average_normal + beta * bending_moment.norm() * b.radius / b.inertia;
+  s.tau = shear_force.norm() / b.area + beta * std::abs(twisting_moment) * b.radius / b.polar;
+  s.shear_strength = strength.shear_strength(s.average_normal);
+  return s;
+}
+
+namespace bond_detail {
+/// ½·x²/k, or 0 for a spring of zero stiffness (which then carries nothing).
+inline double spring_energy(double x2, double k) { return k > 0.0 ? 0.5 * x2 / k : 0.0; }
+}  // namespace bond_detail
+
+}  // namespace sfrcdem::contact

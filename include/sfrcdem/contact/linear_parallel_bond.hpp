@@ -1,0 +1,247 @@
+#pragma once
+// Linear parallel bond (PFC `linearpbond`; Potyondy & Cundall 2004, IJRMMS 41:1329–1364).
+//
+// The linear law of linear.hpp (springs, no tension, Coulomb slip, dashpots) in parallel with
+// a finite-size elastic bond that carries force and moment (MODEL.md §2). With dashpots off and
+// g_r = 0 this is the 2004 parallel bond.
+//
+// Bond geometry (bond_geometry.hpp): R̄ = λ·min(R1, R2) (λ·R1 for a wall), A = πR̄², I = πR̄⁴/4,
+// J = 2I. Bond stiffness [Pa/m] given (k̄n, k̄s) or from the bond deformability method:
+// k̄n = Ē*/L, k̄s = k̄n/κ̄*, L = R1 + R2 (ball–ball) or R1 (ball–wall).
+// Creation (initialize): bond force and moment zero at that configuration (stress free), so a
+// bond may bridge a gap. The linear part is not touched by bonding: it engages iff g_s ≤ 0.
+// Update per step, after carrying the stored shear force and bending moment into the current
+// contact plane (contact_frame.hpp; the twist part follows the normal by construction):
+//   F̄n ← F̄n − k̄n·A·Δd_n        F̄s ← rot(F̄s) − k̄s·A·Δd_s          (F̄n compressive positive)
+//   M̄t ← M̄t − k̄s·J·Δθ_t        M̄b ← rot(M̄b) − k̄n·I·Δθ_b
+// Force on piece 2: linear part + F̄n·n + F̄s; contact moment on piece 2: M̄t·n + M̄b.
+// Failure, checked after the update (MODEL.md §2.5–2.6), tension first:
+//   σ̄ = −F̄n/A + β|M̄b|R̄/I > σc                    → tension crack
+//   τ̄ = |F̄s|/A + β|M̄t|R̄/J > τ̄c = c − min(σ_avg, σc)·tan φ   → shear crack
+// On break the bond force and moment are zeroed on that very step (PFC deletes the bond), the
+// status flips to broken_tension / broken_shear and the contact carries on as the linear law.
+// Bond strain energy (§2.7): ½F̄n²/(k̄nA) + ½|F̄s|²/(k̄sA) + ½M̄t²/(k̄sJ) + ½|M̄b|²/(k̄nI).
+// Energy at break (§5): the record gets the strain energy of the updated bond (what PFC passes
+// to bond_break). tally.broken gets what the bond actually takes out of the system on that step:
+// its strain energy at the start of the step plus the trapezoidal work −½(F̄_old + 0)·Δd −
+// ½(M̄_old + 0)·Δθ done on it, so that work = stored + dissipated holds exactly per contact.
+// The two differ by ½F̄·Δd, which vanishes as the step shrinks.
+// Deviation from MODEL.md §2.6: strengths are compared with a strict `>` (a stress must exceed
+// its strength), so a bond of zero strength survives while it carries no load.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <string_view>
+#include <tuple>
+
+#include "sfrcdem/contact/bond_geometry.hpp"
+#include "sfrcdem/contact/contact_frame.hpp"
+#include "sfrcdem/contact/contact_geometry.hpp"
+#include "sfrcdem/contact/linear.hpp"
+#include "sfrcdem/detail/fields.hpp"
+
+namespace sfrcdem::contact {
+
+/// Parameters of the linear parallel bond: the linear part's (inherited, so the JSON table
+/// stays flat: `normal_stiffness`, `effective_modulus`, `friction`, ...) plus the bond's.
+struct LinearParallelBondParams : LinearParams {
+  double bond_radius_multiplier = 1.0;      ///< λ̄ [-] (PFC pb_rmul)
+  double bond_normal_stiffness = 0.0;       ///< k̄n [Pa/m] (PFC pb_kn), used when bond_effective_modulus is 0
+  double bond_shear_stiffness = 0.0;        ///< k̄s [Pa/m] (PFC pb_ks), used when bond_effective_modulus is 0
+  double bond_effective_modulus = 0.0;      ///< Ē* [Pa] (PFC pb_emod); > 0 selects k̄n = Ē*/L
+  double bond_stiffness_ratio = 1.0;        ///< κ̄* = k̄n/k̄s [-] (PFC pb_kratio), with bond_effective_modulus
+  double bond_tensile_strength = 0.0;       ///< σ̄c [Pa] (PFC pb_ten)
+  double bond_cohesion = 0.0;               ///< c̄ [Pa] (PFC pb_coh)
+  double bond_friction_angle = 0.0;         ///< φ̄ [deg] (PFC pb_fa)
+  double moment_contribution_factor = 1.0;  ///< β̄ [-] (PFC pb_mcf), scales the moment terms of σ̄, τ̄
+
+  static constexpr auto bond_fields() {
+    using detail::Bound;
+    using detail::field;
+    using P = LinearParallelBondParams;
+    return std::tuple{
+        field("bond_radius_multiplier", &P::bond_radius_multiplier, Bound::positive, "-"),
+        field("bond_normal_stiffness", &P::bond_normal_stiffness, Bound::non_negative, "Pa/m"),
+        field("bond_shear_stiffness", &P::bond_shear_stiffness, Bound::non_negative, "Pa/m"),
+        field("bond_effective_modulus", &P::bond_effective_modulus, Bound::non_negative, "Pa"),
+        field("bond_stiffness_ratio", &P::bond_stiffness_ratio, Bound::positive, "-"),
+        field("bond_tensile_strength", &P::bond_tensile_strength, Bound::non_negative, "Pa"),
+        field("bond_cohesion", &P::bond_cohesion, Bound::non_negative, "Pa"),
+        field("bond_friction_angle", &P::bond_friction_angle, Bound::non_negative, "deg"),
+        field("moment_contribution_factor", &P::moment_contribution_factor, Bound::unit_interval, "-")};
+  }
+  /// The whole flat table: linear part first, then the bond.
+  static constexpr auto fields() { return std::tuple_cat(LinearParams::fields(), bond_fields()); }
+
+  void validate(std::string_view context = "") const {
+    LinearParams::validate(context);
+    std::apply([&](const auto&... f) {
+      (detail::check_bound(context, f.name, f.bound, static_cast<double>(this->*(f.member))), ...);
+    }, bond_fields());
+    const std::string c(context);
+    require(bond_friction_angle < 90.0, c + "bond_friction_angle", "< 90 degrees", bond_friction_angle);
+    // A bond without normal stiffness carries nothing and can never break: an input mistake.
+    require(bond_effective_modulus > 0.0 || bond_normal_stiffness > 0.0, c + "bond_normal_stiffness",
+            "> 0 (or set bond_effective_modulus > 0)", bond_normal_stiffness);
+  }
+};
+
+struct LinearParallelBondState {
+  LinearState linear;                       ///< the linear part; its `normal` is the frame of the last step
+  BondSection section;                      ///< R̄, A, I, J, fixed at bonding
+  double bond_kn = 0.0;                     ///< k̄n [Pa/m]
+  double bond_ks = 0.0;                     ///< k̄s [Pa/m]
+  double bond_normal_force = 0.0;           ///< F̄n [N], compressive positive, tension allowed
+  Vec3 bond_shear_force = Vec3::Zero();     ///< F̄s on piece 2 [N], in the contact plane
+  double bond_twisting_moment = 0.0;        ///< M̄t [N·m], component along n of the moment on piece 2
+  Vec3 bond_bending_moment = Vec3::Zero();  ///< M̄b on piece 2 [N·m], in the contact plane
+  BondStatus status = BondStatus::never_bonded;
+  BondBreak last_break;                     ///< filled on the break step; the engine clears `pending`
+};
+
+/// The linear parallel bond as a contact-law policy (concepts.hpp: ContactLaw).
+struct LinearParallelBond {
+  static constexpr std::string_view name = "linear_parallel_bond";
+  using Params = LinearParallelBondParams;
+  using State = LinearParallelBondState;
+  static constexpr bool bonded = true;
+
+  /// Installs a bond at the current configuration (PFC `bond` method): stress free, status bonded.
+  static void initialize(const Params& p, const ContactGeometry& g, State& s) {
+    initialize_unbonded(p, g, s);
+    s.status = BondStatus::bonded;
+  }
+
+  /// A contact of this law that was never bonded (PFC pb_state 0): only the linear part acts.
+  static void initialize_unbonded(const Params& p, const ContactGeometry& g, State& s) {
+    LinearPart::initialize(p, g, s.linear);
+    s.section = BondSection::of(p.bond_radius_multiplier, g);
+    if (p.bond_effective_modulus > 0.0) {
+      s.bond_kn = p.bond_effective_modulus / g.stiffness_length();
+      s.bond_ks = s.bond_kn / p.bond_stiffness_ratio;
+    } else {
+      s.bond_kn = p.bond_normal_stiffness;
+      s.bond_ks = p.bond_shear_stiffness;
+    }
+    clear_bond(s);
+    s.status = BondStatus::never_bonded;
+    s.last_break = {};
+  }
+
+  static bool is_bonded(const State& s) { return s.status == BondStatus::bonded; }
+
+  static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
+    ContactForce out;
+    // The bond reads the previous frame from s.linear.normal, which LinearPart::force overwrites:
+    // the bond goes first.
+    if (s.status == BondStatus::bonded) out = bond_force(p, g, s, tally);
+    const ContactForce lin = LinearPart::force(p, g, s.linear, dt, tally);
+    out.force += lin.force;
+    out.moment += lin.moment;
+    return out;
+  }
+
+  /// PFC never deletes a bonded contact; after the break it lives while the linear part touches.
+  static bool keeps_contact(const Params& p, const ContactGeometry& g, const State& s) {
+    return s.status == BondStatus::bonded || LinearPart::engaged(p, g);
+  }
+
+  /// Linear strain energy + bond strain energy (MODEL.md §1.5, §2.7) [J].
+  static double strain_energy(const Params&, const State& s) {
+    return LinearPart::strain_energy(s.linear) + bond_strain_energy(s);
+  }
+
+  /// The bond part alone (PFC energy-pbstrain) [J].
+  static double bond_strain_energy(const State& s) {
+    if (s.status != BondStatus::bonded) return 0.0;
+    return bond_energy(s, s.bond_normal_force, s.bond_shear_force, s.bond_twisting_moment, s.bond_bending_moment);
+  }
+
+  /// Linear part (with the dashpot correction) plus, while bonded, k̄A and k̄I, k̄J (§2.2, §4.5).
+  static ContactStiffness stiffness(const Params& p, const State& s) {
+    const double kn = linear_detail::effective_stiffness(s.linear.kn, p.normal_damping_ratio);
+    const double ks = linear_detail::effective_stiffness(s.linear.ks, p.shear_damping_ratio);
+    if (s.status != BondStatus::bonded) return {std::max(kn, ks), ks, 0.0};
+    const double bn = s.bond_kn * s.section.area, bs = s.bond_ks * s.section.area;
+    return {std::max(kn + bn, ks + bs), ks + bs, s.bond_ks * s.section.polar + s.bond_kn * s.section.inertia};
+  }
+
+  /// σ̄, τ̄, σ_avg, τ̄c of the current bond (PFC pb_sigma, pb_tau, pb_shear); zero when unbonded.
+  static BondStresses stresses(const Params& p, const State& s) {
+    if (s.status != BondStatus::bonded) return {};
+    return bond_stresses(s.section, strength(p), p.moment_contribution_factor, s.bond_normal_force,
+                         s.bond_shear_force, s.bond_twisting_moment, s.bond_bending_moment);
+  }
+
+ private:
+  static BondStrength strength(const Params& p) {
+    return BondStrength::of(p.bond_tensile_strength, p.bond_cohesion, p.bond_friction_angle);
+  }
+
+  static double bond_energy(const State& s, double fn, const Vec3& fs, double mt, const Vec3& mb) {
+    using bond_detail::spring_energy;
+    const BondSection& b = s.section;
+    return spring_energy(fn * fn, s.bond_kn * b.area) + spring_energy(fs.squaredNorm(), s.bond_ks * b.area) +
+           spring_energy(mt * mt, s.bond_ks * b.polar) + spring_energy(mb.squaredNorm(), s.bond_kn * b.inertia);
+  }
+
+  static void clear_bond(State& s) {
+    s.bond_normal_force = 0.0;
+    s.bond_shear_force.setZero();
+    s.bond_twisting_moment = 0.0;
+    s.bond_bending_moment.setZero();
+  }
+
+  static ContactForce bond_force(const Params& p, const ContactGeometry& g, State& s, EnergyTally& tally) {
+    const Vec3& n = g.normal;
+    const Vec3& n_old = s.linear.normal;
+    const BondSection& b = s.section;
+    // History in the current frame: magnitudes kept exactly, so a rigid motion loads nothing.
+    const double fn_old = s.bond_normal_force;
+    const double mt_old = s.bond_twisting_moment;
+    const Vec3 fs_old = rotate_into_plane(s.bond_shear_force, n_old, n, g.twist_angle);
+    const Vec3 mb_old = rotate_into_plane(s.bond_bending_moment, n_old, n, g.twist_angle);
+
+    const Vec3& dd = g.displacement_increment;
+    const Vec3& dth = g.rotation_increment;
+    const double dd_n = dd.dot(n), dth_t = dth.dot(n);
+    const Vec3 dd_s = dd - dd_n * n, dth_b = dth - dth_t * n;
+
+    const double fn = fn_old - s.bond_kn * b.area * dd_n;
+    const Vec3 fs = fs_old - s.bond_ks * b.area * dd_s;
+    const double mt = mt_old - s.bond_ks * b.polar * dth_t;
+    const Vec3 mb = mb_old - s.bond_kn * b.inertia * dth_b;
+
+    const BondStrength st = strength(p);
+    const BondStresses str = bond_stresses(b, st, p.moment_contribution_factor, fn, fs, mt, mb);
+    BreakMode mode = BreakMode::none;
+    double exceeded = 0.0;
+    if (str.sigma > st.tensile) {  // tension first: a bond over both limits is a tension crack
+      mode = BreakMode::tension;
+      exceeded = st.tensile;
+    } else if (str.tau > str.shear_strength) {
+      mode = BreakMode::shear;
+      exceeded = str.shear_strength;
+    }
+
+    if (mode == BreakMode::none) {
+      s.bond_normal_force = fn;
+      s.bond_shear_force = fs;
+      s.bond_twisting_moment = mt;
+      s.bond_bending_moment = mb;
+      return {fn * n + fs, mt * n + mb};
+    }
+
+    // Break on this step: the bond returns nothing, so the work done on it this step is the
+    // trapezoid of its old force and zero.
+    const double energy_old = bond_energy(s, fn_old, fs_old, mt_old, mb_old);
+    const double work = -0.5 * (fn_old * n + fs_old).dot(dd) - 0.5 * (mt_old * n + mb_old).dot(dth);
+    tally.broken += energy_old + work;
+    s.last_break = {true, mode, str.sigma, str.tau, exceeded, bond_energy(s, fn, fs, mt, mb)};
+    s.status = mode == BreakMode::tension ? BondStatus::broken_tension : BondStatus::broken_shear;
+    clear_bond(s);
+    return {};
+  }
+};
+
+}  // namespace sfrcdem::contact
