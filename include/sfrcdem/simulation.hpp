@@ -109,7 +109,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   // ---- stepping -------------------------------------------------------------------------
   void step(double dt) {
     if (!(dt > 0) || !std::isfinite(dt)) throw InputError("time step must be > 0 and finite, got " + detail::format_value(dt));
-    if (!ledger_started_) start_ledger();
+    if (!ledger_started_) start(dt);
     integrator_.pre_force(particles_, dt);
     time_ += dt;
     ++steps_;
@@ -261,8 +261,25 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     });
   }
 
-  void start_ledger() {
+  /// Before the first step: forces of the initial configuration (contacts found and loaded
+  /// with zero increments: nothing has moved yet), so that the first half-kick of velocity
+  /// Verlet uses F⁰ and the centred-difference scheme can take v^{½} = v⁰ + ½dt·F⁰/m
+  /// (without these the schemes drop to first order). The ledger starts after this, from the
+  /// kinetic and strain energy of the initial state.
+  void start(double dt) {
     ledger_started_ = true;
+    if (neighbors_.needs_rebuild(particles_)) rebuild(dt);
+    particles_.clear_forces();
+    const std::vector<contact::EnergyTally> kept = tallies_;
+    kinematic_scale_ = 0.0;
+    detect_new_contacts(dt);
+    for_each_law([&]<std::size_t I>() { law_forces<I>(dt); });
+    std::apply([&](auto&... b) {
+      ([&] { if constexpr (requires { b.prime(particles_, dt); }) b.prime(particles_, dt); }(), ...);
+    }, boundaries_);
+    kinematic_scale_ = 1.0;
+    tallies_ = kept;  // onset bookings of the priming pass are not energy flows
+    if constexpr (requires { integrator_.start(particles_, dt); }) integrator_.start(particles_, dt);
     const observe::EnergyReport r = energy();
     initial_energy_ = r.kinetic + r.strain;
   }
@@ -280,9 +297,10 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     g.point = xa + (g.radius1 + 0.5 * g.gap) * g.normal;
     const Vec3 wa = p.angular_velocity(a), wb = p.angular_velocity(b);
     const Vec3 v_rel = (p.velocity(b) + wb.cross(g.point - xb)) - (p.velocity(a) + wa.cross(g.point - xa));
-    g.displacement_increment = v_rel * dt;
-    g.rotation_increment = (wb - wa) * dt;
-    g.twist_angle = 0.5 * dt * (wa + wb).dot(g.normal);
+    const double h = kinematic_scale_ * dt;
+    g.displacement_increment = v_rel * h;
+    g.rotation_increment = (wb - wa) * h;
+    g.twist_angle = 0.5 * h * (wa + wb).dot(g.normal);
     const double inv = p.inv_mass[a] + p.inv_mass[b];
     g.effective_mass = inv > 0 ? 1.0 / inv : 0.5 * (p.inertial_mass(a) + p.inertial_mass(b));
     return g;
@@ -398,6 +416,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::vector<std::size_t> removals_;
   SimulationOptions options_;
   double max_reference_gap_ = 0.0;
+  double kinematic_scale_ = 1.0;  ///< 0 while priming the initial forces
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
   bool ledger_started_ = false;

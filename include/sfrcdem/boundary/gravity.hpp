@@ -26,6 +26,12 @@ class Gravity {
     }
     work_ += power * dt;
   }
+  /// Initial forces, before the first step (no work: nothing moves).
+  void prime(core::ParticleStore& p, double /*dt*/) {
+    const double saved = work_;
+    apply(p, 0.0, 0.0);
+    work_ = saved;
+  }
   double work() const { return work_; }
   /// Gravity is a body force: the ledger books it as E_body, not E_boundary.
   static constexpr bool is_body_force = true;

@@ -79,6 +79,22 @@ class Wall {
   /// Called by the simulation after it rebuilt its neighbour list.
   void on_neighbor_rebuild(const core::ParticleStore& p, double skin) { rebuild_candidates(p, skin); }
 
+  /// Initial contact forces before the first step: contacts found and loaded with zero
+  /// increments; their onset bookings are not energy flows.
+  void prime(core::ParticleStore& p, double dt) {
+    const contact::EnergyTally kept = tally_;
+    const Vec3 v = velocity_;
+    const bool servo = servo_enabled_;
+    velocity_.setZero();
+    servo_enabled_ = false;
+    increment_scale_ = 0.0;
+    apply(p, 0.0, dt);
+    increment_scale_ = 1.0;
+    velocity_ = v;
+    servo_enabled_ = servo;
+    tally_ = kept;
+  }
+
   void apply(core::ParticleStore& p, double /*t*/, double dt) {
     if (servo_enabled_) update_servo_velocity(dt);
     const Vec3 step = velocity_ * dt;
@@ -100,9 +116,10 @@ class Wall {
       g.point = c + (r + 0.5 * w.gap) * w.normal;
       const Vec3 omega = p.angular_velocity(i);
       const Vec3 v_ball = p.velocity(i) + omega.cross(g.point - c);
-      g.displacement_increment = (velocity_ - v_ball) * dt;
-      g.rotation_increment = -omega * dt;
-      g.twist_angle = 0.5 * dt * omega.dot(w.normal);
+      const double h = increment_scale_ * dt;
+      g.displacement_increment = (velocity_ - v_ball) * h;
+      g.rotation_increment = -omega * h;
+      g.twist_angle = 0.5 * h * omega.dot(w.normal);
       g.radius1 = r;
       g.radius2 = contact::kWallRadius;
       g.effective_mass = p.inertial_mass(i);
@@ -202,6 +219,7 @@ class Wall {
   double skin_ = 0.0;
   double moved_since_build_ = 0.0;
   double stiffness_sum_ = 0.0;
+  double increment_scale_ = 1.0;  ///< 0 while priming the initial forces
   std::size_t built_for_ = static_cast<std::size_t>(-1);
   contact::EnergyTally tally_;
   std::vector<std::uint32_t> candidates_;

@@ -21,6 +21,19 @@ class CentralDifference {
   }
   double local_damping() const { return alpha_; }
 
+  /// Called once with the initial forces: the first drift needs v^{½} = v⁰ + ½dt·F⁰/m_i, so
+  /// that the scheme is centred from the first step.
+  void start(core::ParticleStore& p, double dt) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      p.vx[i] += 0.5 * dt * p.fx[i] * p.inv_mass[i];
+      p.vy[i] += 0.5 * dt * p.fy[i] * p.inv_mass[i];
+      p.vz[i] += 0.5 * dt * p.fz[i] * p.inv_mass[i];
+      p.wx[i] += 0.5 * dt * p.tx[i] * p.inv_inertia[i];
+      p.wy[i] += 0.5 * dt * p.ty[i] * p.inv_inertia[i];
+      p.wz[i] += 0.5 * dt * p.tz[i] * p.inv_inertia[i];
+    }
+  }
+
   void pre_force(core::ParticleStore& p, double dt) {
     using detail::Batch;
     const Batch d(dt);
