@@ -60,15 +60,19 @@ class GroupTable {
   /// Declares group (a, b) with the law L for unbonded contacts.
   template <class L>
   std::size_t set_unbonded(std::uint16_t a, std::uint16_t b, const typename L::Params& params) {
+    check_phases(a, b);
+    params.validate("groups." + pair_name(a, b) + ".unbonded." + std::string(L::name) + ".");
     const std::size_t g = ensure_group(a, b);
-    groups_[g].unbonded = add_params<L>(params, g, "unbonded");
+    groups_[g].unbonded = add_params<L>(params);
     return g;
   }
   /// Declares the bonded law of group (a, b), used by bond installation.
   template <class L>
   std::size_t set_bonded(std::uint16_t a, std::uint16_t b, const typename L::Params& params) {
+    check_phases(a, b);
+    params.validate("groups." + pair_name(a, b) + ".bonded." + std::string(L::name) + ".");
     const std::size_t g = ensure_group(a, b);
-    groups_[g].bonded = add_params<L>(params, g, "bonded");
+    groups_[g].bonded = add_params<L>(params);
     return g;
   }
 
@@ -101,23 +105,26 @@ class GroupTable {
   }
 
  private:
-  std::size_t ensure_group(std::uint16_t a, std::uint16_t b) {
+  void check_phases(std::uint16_t a, std::uint16_t b) const {
     if (a >= phase_count() || b >= phase_count())
       throw InputError("phase id " + std::to_string(std::max(a, b)) + " is not in the group table");
+  }
+  std::string pair_name(std::uint16_t a, std::uint16_t b) const { return phase_names_[a] + "-" + phase_names_[b]; }
+
+  std::size_t ensure_group(std::uint16_t a, std::uint16_t b) {
     int& g = group_of_pair_[a * phase_count() + b];
     if (g < 0) {
       g = static_cast<int>(groups_.size());
       group_of_pair_[b * phase_count() + a] = g;
-      groups_.push_back({phase_names_[a] + "-" + phase_names_[b], a, b, {}, {}});
+      groups_.push_back({pair_name(a, b), a, b, {}, {}});
     }
     return static_cast<std::size_t>(g);
   }
 
   template <class L>
-  LawChoice add_params(const typename L::Params& params, std::size_t g, const char* kind) {
+  LawChoice add_params(const typename L::Params& params) {
     constexpr std::size_t I = law_index<L, Laws...>();
     static_assert(I < law_count, "law is not in this simulation's law set");
-    params.validate("groups." + groups_[g].name + "." + kind + "." + std::string(L::name) + ".");
     auto& list = std::get<I>(params_);
     list.push_back(params);
     return {static_cast<std::uint8_t>(I), static_cast<std::uint32_t>(list.size() - 1)};
