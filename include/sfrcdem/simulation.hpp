@@ -142,7 +142,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   /// current contacts (walls included).
   TimeStepEstimate critical_time_step() const {
     const std::size_t n = particles_.size();
-    std::vector<double> kt(n, 0.0), kr(n, 0.0);
+    std::vector<double> kt(n, 0.0), kr(n, 0.0), ks(n, 0.0), kb(n, 0.0);
     for_each_law([&]<std::size_t I>() {
       using L = std::tuple_element_t<I, std::tuple<Laws...>>;
       const auto& cl = std::get<I>(contacts_);
@@ -151,6 +151,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         const contact::ContactStiffness s = L::stiffness(params[cl.params[c]], cl.state[c]);
         const std::uint32_t a = cl.i[c], b = cl.j[c];
         kt[a] += s.translational, kt[b] += s.translational;
+        ks[a] += s.shear, ks[b] += s.shear;
+        kb[a] += s.rotational, kb[b] += s.rotational;
         kr[a] += s.rotational + s.shear * particles_.radius[a] * particles_.radius[a];
         kr[b] += s.rotational + s.shear * particles_.radius[b] * particles_.radius[b];
       }
@@ -159,8 +161,29 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       ([&] { if constexpr (requires { b.add_stiffness(particles_, kt, kr); }) b.add_stiffness(particles_, kt, kr); }(), ...);
     }, boundaries_);
     TimeStepEstimate e;
+    // A clump sums its pebbles' stiffnesses; lever arms reach |d_p| + r_p from the centre.
+    const core::ClumpStore& clumps = particles_.clumps;
+    for (std::size_t b = 0; b < clumps.size(); ++b) {
+      if (clumps.fixed[b]) continue;
+      double k_t = 0.0, k_r = 0.0;
+      for (std::uint32_t k = 0; k < clumps.pebble_count[b]; ++k) {
+        const std::size_t i = clumps.first_pebble[b] + k;
+        const double lever = clumps.offset[clumps.first_offset[b] + k].norm() + particles_.radius[i];
+        k_t += kt[i];
+        k_r += kb[i] + (ks[i] + kt[i]) * lever * lever;
+      }
+      const std::size_t first = clumps.first_pebble[b];
+      if (k_t > 0) {
+        const double t = std::sqrt(clumps.body[b].mass / k_t);
+        if (t < e.critical) e = {t, first, false};
+      }
+      if (k_r > 0) {
+        const double t = std::sqrt(clumps.body[b].principal_inertia.minCoeff() / k_r);
+        if (t < e.critical) e = {t, first, true};
+      }
+    }
     for (std::size_t i = 0; i < n; ++i) {
-      if (particles_.fixed[i]) continue;
+      if (particles_.fixed[i] != core::kFree) continue;
       if (kt[i] > 0) {
         const double t = std::sqrt(particles_.inertial_mass(i) / kt[i]);
         if (t < e.critical) e = {t, i, false};
@@ -192,7 +215,15 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     observe::EnergyReport r;
     r.initial = initial_energy_;
     r.kinetic_by_phase.assign(groups_.phase_count(), 0.0);
+    const core::ClumpStore& clumps = particles_.clumps;
+    for (std::size_t b = 0; b < clumps.size(); ++b) {
+      const double e = clumps.kinetic_energy(b);
+      r.kinetic += e;
+      const std::uint16_t phase = particles_.phase[clumps.first_pebble[b]];
+      if (phase < r.kinetic_by_phase.size()) r.kinetic_by_phase[phase] += e;
+    }
     for (std::size_t i = 0; i < particles_.size(); ++i) {
+      if (particles_.fixed[i] == core::kPebble) continue;  // counted with its clump
       const double e = 0.5 * particles_.mass[i] * particles_.velocity(i).squaredNorm() +
                        0.5 * particles_.inertia[i] * particles_.angular_velocity(i).squaredNorm();
       r.kinetic += e;

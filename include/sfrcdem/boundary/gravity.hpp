@@ -24,6 +24,12 @@ class Gravity {
       p.fz[i] += m * g_.z();
       power += m * (g_.x() * p.vx[i] + g_.y() * p.vy[i] + g_.z() * p.vz[i]);
     }
+    core::ClumpStore& c = p.clumps;
+    for (std::size_t b = 0; b < c.size(); ++b) {
+      if (c.fixed[b]) continue;
+      c.direct_force[b] += c.real_mass[b] * g_;
+      power += c.real_mass[b] * g_.dot(c.body[b].velocity);
+    }
     work_ += power * dt;
   }
   /// Initial forces, before the first step (no work: nothing moves).

@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "sfrcdem/core/clump_store.hpp"
 #include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/mass_properties.hpp"
 #include "sfrcdem/core/vec.hpp"
 #include "sfrcdem/detail/aligned_allocator.hpp"
 
@@ -21,6 +23,11 @@ namespace sfrcdem::core {
 
 inline constexpr std::size_t kSimdPadding = 8;  // doubles per AVX-512 register
 inline constexpr std::int32_t kNoBody = -1;     // a ball that is its own body
+
+// Values of ParticleStore::fixed.
+inline constexpr std::uint8_t kFree = 0;    // integrated
+inline constexpr std::uint8_t kFixed = 1;   // velocity imposed
+inline constexpr std::uint8_t kPebble = 2;  // moved by its clump
 
 using Column = std::vector<double, detail::AlignedAllocator<double>>;
 
@@ -52,7 +59,8 @@ class ParticleStore {
   Column density_scale;  ///< s [-]
   std::vector<std::uint16_t> phase;
   std::vector<std::int32_t> body;
-  std::vector<std::uint8_t> fixed;
+  std::vector<std::uint8_t> fixed;  ///< kFree, kFixed or kPebble
+  ClumpStore clumps;
 
   std::size_t size() const { return size_; }
   std::size_t padded_size() const { return x.size(); }
@@ -83,6 +91,61 @@ class ParticleStore {
     fixed[i] = spec.fixed ? 1 : 0;
     update_inverse(i);
     return i;
+  }
+
+  /// Adds a rigid clump made from `t` (core/mass_properties.hpp), its centre of mass at
+  /// `position`, rotated by `rotation` from the template's own placement, with the template's
+  /// density. Its pebbles become particles [first, first + count). Returns the clump index.
+  std::size_t add_clump(const ClumpTemplate& t, const Vec3& position, const Quat& rotation, std::uint16_t clump_phase,
+                        const Vec3& velocity = Vec3::Zero(), const Vec3& angular_velocity = Vec3::Zero(),
+                        double scale = 1.0, bool is_fixed = false) {
+    const std::size_t b = clumps.size();
+    const std::string who = body_context(b);
+    for (int k = 0; k < 3; ++k) {
+      require_finite(who + "position", position[k]);
+      require_finite(who + "velocity", velocity[k]);
+      require_finite(who + "angular_velocity", angular_velocity[k]);
+    }
+    require_positive(who + "density_scale", scale);
+    require(!t.offsets.empty() && t.offsets.size() == t.radii.size(), who + "pebbles", "a non-empty set",
+            static_cast<double>(t.offsets.size()));
+    RigidBody rb = t.body_at_rest();
+    rb.mass *= scale;
+    rb.principal_inertia *= scale;
+    rb.orientation = (rotation.normalized() * rb.orientation).normalized();
+    rb.position = position;
+    rb.velocity = velocity;
+    rb.set_angular_velocity(angular_velocity);
+    rb.validate(who);
+    ClumpStore& c = clumps;
+    c.body.push_back(rb);
+    c.real_mass.push_back(t.properties.mass);
+    c.density_scale.push_back(scale);
+    c.fixed.push_back(is_fixed ? 1 : 0);
+    c.first_pebble.push_back(static_cast<std::uint32_t>(size_));
+    c.pebble_count.push_back(static_cast<std::uint32_t>(t.offsets.size()));
+    c.first_offset.push_back(static_cast<std::uint32_t>(c.offset.size()));
+    c.force.push_back(Vec3::Zero());
+    c.moment.push_back(Vec3::Zero());
+    c.direct_force.push_back(Vec3::Zero());
+    for (std::size_t k = 0; k < t.offsets.size(); ++k) {
+      c.offset.push_back(t.offsets[k]);
+      const std::size_t i = size_;
+      resize(size_ + 1);
+      const Vec3 x = rb.pebble_position(t.offsets[k]);
+      set_position(i, x);
+      set_velocity(i, rb.pebble_velocity(x));
+      set_angular_velocity(i, rb.angular_velocity);
+      radius[i] = t.radii[k];
+      mass[i] = t.properties.mass;  // the clump's: contact laws see the body's inertia
+      inertia[i] = rb.principal_inertia.minCoeff() / scale;
+      density_scale[i] = scale;
+      phase[i] = clump_phase;
+      body[i] = static_cast<std::int32_t>(b);
+      fixed[i] = kPebble;
+      update_inverse(i);
+    }
+    return b;
   }
 
   /// Sets the mass directly (tests, pebbles whose mass belongs to a clump).
@@ -117,6 +180,7 @@ class ParticleStore {
 
   void clear_forces() {
     for (Column* c : {&fx, &fy, &fz, &tx, &ty, &tz}) std::fill(c->begin(), c->end(), 0.0);
+    clumps.clear_direct();
   }
 
   /// Throws SimulationError naming the first particle whose position or velocity is not finite.
@@ -169,8 +233,10 @@ class ParticleStore {
     phase.resize(padded, 0), body.resize(padded, kNoBody), fixed.resize(padded, 1);
   }
 
+  // A pebble keeps its clump's inverse mass so contact laws get the right effective mass; the
+  // particle integrator's kick on it is overwritten when the clump places its pebbles.
   void update_inverse(std::size_t i) {
-    const bool free = fixed[i] == 0;
+    const bool free = fixed[i] != kFixed;
     inv_mass[i] = free ? 1.0 / (density_scale[i] * mass[i]) : 0.0;
     inv_inertia[i] = free ? 1.0 / (density_scale[i] * inertia[i]) : 0.0;
   }

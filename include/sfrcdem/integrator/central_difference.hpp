@@ -8,6 +8,7 @@
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/detail/simd.hpp"
+#include "sfrcdem/integrator/clump_motion.hpp"
 
 namespace sfrcdem::integrator {
 
@@ -32,6 +33,7 @@ class CentralDifference {
       p.wy[i] += 0.5 * dt * p.ty[i] * p.inv_inertia[i];
       p.wz[i] += 0.5 * dt * p.tz[i] * p.inv_inertia[i];
     }
+    if (p.clumps.size()) clump_motion::leapfrog_start(p, dt);
   }
 
   void pre_force(core::ParticleStore& p, double dt) {
@@ -42,11 +44,12 @@ class CentralDifference {
       detail::store(&p.y[i], detail::load(&p.y[i]) + d * detail::load(&p.vy[i]));
       detail::store(&p.z[i], detail::load(&p.z[i]) + d * detail::load(&p.vz[i]));
     }
+    if (p.clumps.size()) clump_motion::drift(p, dt);
   }
 
   void post_force(core::ParticleStore& p, double dt) {
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (!p.fixed[i]) continue;
+      if (p.fixed[i] != core::kFixed) continue;
       constraint_work_ -= dt * (p.fx[i] * p.vx[i] + p.fy[i] * p.vy[i] + p.fz[i] * p.vz[i] +
                                 p.tx[i] * p.wx[i] + p.ty[i] * p.wy[i] + p.tz[i] * p.wz[i]);
     }
@@ -71,6 +74,10 @@ class CentralDifference {
       update(&p.wz[i], &p.tz[i], ii);
     }
     damping_energy_ += detail::reduce_add(dissipated);
+    if (p.clumps.size()) {
+      damping_energy_ += clump_motion::damped_kick(p, dt, alpha_);
+      constraint_work_ += dt * clump_motion::fixed_clump_power(p);
+    }
   }
 
   /// Energy removed by local damping so far [J].

@@ -7,6 +7,7 @@
 // The first half-kick of a run uses the force left in the store (zero for a fresh store).
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/detail/simd.hpp"
+#include "sfrcdem/integrator/clump_motion.hpp"
 
 namespace sfrcdem::integrator {
 
@@ -19,10 +20,16 @@ class VelocityVerlet {
     book_constraint_work(p, dt);
     kick(p, 0.5 * dt);
     drift(p, dt);
+    if (p.clumps.size()) clump_motion::verlet_first_half(p, dt);
   }
   void post_force(core::ParticleStore& p, double dt) {
     kick(p, 0.5 * dt);
+    if (p.clumps.size()) clump_motion::verlet_second_half(p, dt);
     book_constraint_work(p, dt);
+  }
+  /// With the initial forces in the store: the clumps' resultants for the first half-kick.
+  void start(core::ParticleStore& p, double /*dt*/) {
+    if (p.clumps.size()) clump_motion::gather_loads(p);
   }
   double dissipated_energy() const { return 0.0; }
   /// Work done on the free particles by the imposed motion of fixed ones [J].
@@ -53,8 +60,9 @@ class VelocityVerlet {
   }
   /// Half of −F·Δx for each fixed particle, with F the force on it at either end of the step.
   void book_constraint_work(const core::ParticleStore& p, double dt) {
+    if (p.clumps.size()) constraint_work_ += 0.5 * dt * clump_motion::fixed_clump_power(p);
     for (std::size_t i = 0; i < p.size(); ++i) {
-      if (!p.fixed[i]) continue;
+      if (p.fixed[i] != core::kFixed) continue;
       constraint_work_ -= 0.5 * dt * (p.fx[i] * p.vx[i] + p.fy[i] * p.vy[i] + p.fz[i] * p.vz[i] +
                                       p.tx[i] * p.wx[i] + p.ty[i] * p.wy[i] + p.tz[i] * p.wz[i]);
     }

@@ -1,0 +1,36 @@
+#pragma once
+// Rigid clumps (aggregates, and fibres before they are made flexible): each is a RigidBody
+// whose pebbles are consecutive particles of the ParticleStore with body id = clump index
+// and `fixed` = kPebble. The integrators move the bodies (integrator/clump_motion.hpp) and
+// place the pebbles; contacts act on pebbles and are summed onto the body,
+// F = ΣF_p, M = Σ(M_p + (x_p − x_cm) × F_p), in pebble order (deterministic).
+// Bodies hold the inertial (density-scaled) mass and inertia; `real_mass` the physical one.
+#include <cstdint>
+#include <vector>
+
+#include "sfrcdem/core/rigid_body.hpp"
+
+namespace sfrcdem::core {
+
+struct ClumpStore {
+  std::vector<RigidBody> body;             ///< inertial mass and inertia
+  std::vector<double> real_mass;           ///< m_g [kg]
+  std::vector<double> density_scale;       ///< s [-]
+  std::vector<std::uint8_t> fixed;         ///< motion imposed (velocity and spin kept)
+  std::vector<std::uint32_t> first_pebble, pebble_count;
+  std::vector<Vec3> offset;                ///< d_p per pebble, in pebble order [m]
+  std::vector<std::uint32_t> first_offset;
+  std::vector<Vec3> force, moment;         ///< resultants of the last force evaluation [N], [N·m]
+  std::vector<Vec3> direct_force;          ///< body forces of this step (gravity) [N]
+
+  std::size_t size() const { return body.size(); }
+
+  /// Real kinetic energy ½m v² + ½ω·Iω of clump b [J] (the body holds scaled inertia).
+  double kinetic_energy(std::size_t b) const { return body[b].kinetic_energy() / density_scale[b]; }
+
+  void clear_direct() {
+    for (Vec3& f : direct_force) f.setZero();
+  }
+};
+
+}  // namespace sfrcdem::core

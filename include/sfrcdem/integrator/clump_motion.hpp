@@ -1,0 +1,133 @@
+#pragma once
+// Moving rigid clumps inside the two integrators (docs/clumps.md). Translation of the centre
+// of mass follows the particle scheme; rotation uses integrator/rigid_rotation.hpp with the
+// full inertia tensor (angular momentum form). After each update the pebbles are placed on
+// the body: x_p = x_cm + R d_p, v_p = v + ω × (x_p − x_cm), ω_p = ω.
+#include "sfrcdem/core/particle_store.hpp"
+#include "sfrcdem/integrator/rigid_rotation.hpp"
+
+namespace sfrcdem::integrator::clump_motion {
+
+inline void place_pebbles(core::ParticleStore& p, bool positions) {
+  core::ClumpStore& c = p.clumps;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    const core::RigidBody& rb = c.body[b];
+    const Mat3 r = rb.rotation();
+    for (std::uint32_t k = 0; k < c.pebble_count[b]; ++k) {
+      const std::size_t i = c.first_pebble[b] + k;
+      if (positions) p.set_position(i, rb.position + r * c.offset[c.first_offset[b] + k]);
+      p.set_velocity(i, rb.velocity + rb.angular_velocity.cross(p.position(i) - rb.position));
+      p.set_angular_velocity(i, rb.angular_velocity);
+    }
+  }
+}
+
+/// F = F_direct + ΣF_p, M = Σ(M_p + (x_p − x_cm) × F_p), in pebble order.
+inline void gather_loads(core::ParticleStore& p) {
+  core::ClumpStore& c = p.clumps;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    Vec3 f = c.direct_force[b], m = Vec3::Zero();
+    const Vec3& x_cm = c.body[b].position;
+    for (std::uint32_t k = 0; k < c.pebble_count[b]; ++k) {
+      const std::size_t i = c.first_pebble[b] + k;
+      const Vec3 fp = p.force(i);
+      f += fp;
+      m += p.torque(i) + (p.position(i) - x_cm).cross(fp);
+    }
+    c.force[b] = f;
+    c.moment[b] = m;
+  }
+}
+
+/// −F·v − M·ω over dt for clumps whose motion is imposed (their share of boundary work).
+inline double fixed_clump_power(const core::ParticleStore& p) {
+  const core::ClumpStore& c = p.clumps;
+  double power = 0.0;
+  for (std::size_t b = 0; b < c.size(); ++b)
+    if (c.fixed[b]) power -= c.force[b].dot(c.body[b].velocity) + c.moment[b].dot(c.body[b].angular_velocity);
+  return power;
+}
+
+// ---- velocity Verlet ------------------------------------------------------------------------
+inline void verlet_first_half(core::ParticleStore& p, double dt) {
+  core::ClumpStore& c = p.clumps;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    core::RigidBody& rb = c.body[b];
+    if (c.fixed[b]) {
+      rotate_by_angular_velocity(rb.orientation, rb.angular_velocity, dt);
+    } else {
+      rb.velocity += 0.5 * dt * c.force[b] / rb.mass;
+      rotate_first_half(rb, c.moment[b], dt);
+    }
+    rb.position += dt * rb.velocity;
+  }
+  place_pebbles(p, true);
+}
+
+inline void verlet_second_half(core::ParticleStore& p, double dt) {
+  gather_loads(p);
+  core::ClumpStore& c = p.clumps;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    if (c.fixed[b]) continue;
+    core::RigidBody& rb = c.body[b];
+    rb.velocity += 0.5 * dt * c.force[b] / rb.mass;
+    rotate_second_half(rb, c.moment[b], dt);
+  }
+  place_pebbles(p, false);
+}
+
+// ---- centred difference with local damping -----------------------------------------------------
+inline void drift(core::ParticleStore& p, double dt) {
+  core::ClumpStore& c = p.clumps;
+  for (std::size_t b = 0; b < c.size(); ++b) c.body[b].position += dt * c.body[b].velocity;
+  place_pebbles(p, true);
+}
+
+/// v^{n+½} = v^{n−½} + dt(F + F_d)/m; L^{n+½} = L^{n−½} + dt(M + M_d); q^{n+1}. Local damping per
+/// space-frame component (PFC), with v̂ = v^{n−½} + ½dt F/m and ω̂ likewise. Returns the
+/// damping energy of the step.
+inline double damped_kick(core::ParticleStore& p, double dt, double alpha) {
+  gather_loads(p);
+  core::ClumpStore& c = p.clumps;
+  double dissipated = 0.0;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    core::RigidBody& rb = c.body[b];
+    if (c.fixed[b]) {
+      rotate_by_angular_velocity(rb.orientation, rb.angular_velocity, dt);
+      continue;
+    }
+    const Vec3 f = c.force[b], m = c.moment[b];
+    const Vec3 v_hat = rb.velocity + 0.5 * dt * f / rb.mass;
+    const Vec3 w_hat = rb.angular_velocity + 0.5 * dt * (rb.inverse_inertia_space() * m);
+    Vec3 fd, md;
+    for (int k = 0; k < 3; ++k) {
+      fd[k] = -alpha * std::abs(f[k]) * (v_hat[k] > 0 ? 1.0 : (v_hat[k] < 0 ? -1.0 : 0.0));
+      md[k] = -alpha * std::abs(m[k]) * (w_hat[k] > 0 ? 1.0 : (w_hat[k] < 0 ? -1.0 : 0.0));
+    }
+    rb.velocity += dt * (f + fd) / rb.mass;
+    leapfrog_rotate(rb, m + md, dt);
+    dissipated -= (fd.dot(rb.velocity) + md.dot(rb.angular_velocity)) * dt;
+  }
+  place_pebbles(p, false);
+  return dissipated;
+}
+
+/// Starts the leapfrog from full-step values: v^{½} = v⁰ + ½dt F⁰/m, L^{−½} = L⁰ − ½dt M⁰,
+/// then one rotation step gives q¹ and L^{½}.
+inline void leapfrog_start(core::ParticleStore& p, double dt) {
+  gather_loads(p);
+  core::ClumpStore& c = p.clumps;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    core::RigidBody& rb = c.body[b];
+    if (c.fixed[b]) {
+      rotate_by_angular_velocity(rb.orientation, rb.angular_velocity, dt);
+      continue;
+    }
+    rb.velocity += 0.5 * dt * c.force[b] / rb.mass;
+    rb.angular_momentum = leapfrog_initial_momentum(rb.angular_momentum, c.moment[b], dt);
+    leapfrog_rotate(rb, c.moment[b], dt);
+  }
+  place_pebbles(p, false);
+}
+
+}  // namespace sfrcdem::integrator::clump_motion

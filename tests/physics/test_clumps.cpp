@@ -1,0 +1,111 @@
+// Rigid clumps moved by the engine: free rotation, no internal contacts, collisions, rest.
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "support/scenes.hpp"
+
+using namespace sfrcdem;
+using namespace sfrcdem::testing;
+
+namespace {
+
+/// An asymmetric clump of overlapping pebbles (I1 < I2 < I3) of density 2600.
+core::ClumpTemplate asymmetric_clump(std::mt19937_64& rng, double scale = 1e-3) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<core::Pebble> pebbles;
+  pebbles.push_back({Vec3::Zero(), scale});
+  pebbles.push_back({Vec3(1.3 * scale, 0.2 * scale * u(rng), 0), 0.8 * scale});
+  pebbles.push_back({Vec3(-0.4 * scale, 0.9 * scale, 0.3 * scale * u(rng)), 0.6 * scale});
+  pebbles.push_back({Vec3(0.2 * scale * u(rng), -0.3 * scale, 0.7 * scale), 0.5 * scale});
+  return core::make_clump_template(pebbles, 2600.0);
+}
+
+}  // namespace
+
+TEST_CASE("a torque-free clump in the engine conserves angular momentum and energy") {
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 5; ++trial) {
+    const core::ClumpTemplate t = asymmetric_clump(rng);
+    core::ParticleStore store;
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const Vec3 spin = 200.0 * Vec3(u(rng), u(rng), u(rng));
+    store.add_clump(t, Vec3(0, 0, 0), Quat::UnitRandom(), 0, Vec3(0.01, 0, 0), spin);
+    contact::LinearParams lp;
+    lp.normal_stiffness = 1e5;
+    Simulation<LinearOnly, integrator::VelocityVerlet> sim(std::move(store), linear_table(lp), {});
+    const Vec3 l0 = sim.particles().clumps.body[0].angular_momentum;
+    const double e0 = sim.energy().kinetic;
+    const double period = 2 * std::numbers::pi / spin.norm();
+    double worst_energy = 0.0;
+    for (int s = 0; s < 100000; ++s) {
+      sim.step(1e-3 * period);
+      if (s % 1000 == 0) worst_energy = std::max(worst_energy, std::abs(sim.energy().kinetic - e0) / e0);
+    }
+    const Vec3 l1 = sim.particles().clumps.body[0].angular_momentum;
+    CHECK((l1 - l0).norm() < 1e-8 * l0.norm());
+    CHECK(worst_energy < 1e-6);
+    CHECK(sim.contact_count() == 0);  // overlapping pebbles of one clump never touch
+    // Pebbles ride on the body.
+    const auto& p = sim.particles();
+    const core::RigidBody& rb = p.clumps.body[0];
+    CHECK((p.position(1) - (rb.position + rb.orientation * p.clumps.offset[1])).norm() < 1e-15);
+  }
+}
+
+TEST_CASE("two clumps collide: linear momentum conserved, ledger closes") {
+  std::mt19937_64 rng(8);
+  contact::LinearParams lp;
+  lp.normal_stiffness = 2e4;
+  lp.shear_stiffness = 1e4;
+  lp.friction = 0.4;
+  lp.normal_damping_ratio = 0.1;
+  lp.shear_damping_ratio = 0.1;
+  for (int trial = 0; trial < 5; ++trial) {
+    core::ParticleStore store;
+    store.add_clump(asymmetric_clump(rng), Vec3(0, 0, 0), Quat::UnitRandom(), 0, Vec3(0.3, 0, 0), Vec3(0, 20, 0));
+    store.add_clump(asymmetric_clump(rng), Vec3(5e-3, 0.3e-3, 0), Quat::UnitRandom(), 0, Vec3(-0.3, 0, 0));
+    const double m0 = store.clumps.real_mass[0], m1 = store.clumps.real_mass[1];
+    Simulation<LinearOnly, integrator::VelocityVerlet> sim(std::move(store), linear_table(lp), {});
+    auto momentum = [&] {
+      const auto& c = sim.particles().clumps;
+      return (m0 * c.body[0].velocity + m1 * c.body[1].velocity).eval();
+    };
+    const Vec3 p0 = momentum();
+    const double e_in = sim.energy().input();
+    std::size_t touching = 0;
+    for (int s = 0; s < 40000; ++s) {
+      sim.step(2e-7);
+      touching += sim.contact_count() > 0;
+    }
+    CHECK(touching > 100);
+    CHECK((momentum() - p0).norm() < 1e-12 * p0.norm() + 1e-15);
+    const auto e = sim.energy();
+    CHECK(e.dashpot > 0);
+    CHECK(std::abs(e.residual()) < 1e-4 * e_in);
+  }
+}
+
+TEST_CASE("a clump dropped on a floor comes to rest carrying its weight") {
+  std::mt19937_64 rng(3);
+  contact::LinearParams lp;
+  lp.normal_stiffness = 1e4;
+  lp.shear_stiffness = 5e3;
+  lp.friction = 0.5;
+  lp.normal_damping_ratio = 0.3;
+  lp.shear_damping_ratio = 0.3;
+  core::ParticleStore store;
+  store.add_clump(asymmetric_clump(rng), Vec3(0, 0, 3e-3), Quat::UnitRandom(), 0);
+  const double weight = store.clumps.real_mass[0] * 9.81;
+  using W = boundary::PlaneWall<contact::Linear>;
+  Simulation<LinearOnly, integrator::CentralDifference, boundary::Gravity, W> sim(
+      std::move(store), linear_table(lp), integrator::CentralDifference{0.5}, boundary::Gravity{},
+      W(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, lp, "floor"));
+  sim.run(200000, 2e-6);
+  CHECK(-sim.boundary<W>().force().z() == doctest::Approx(weight).epsilon(1e-3));
+  CHECK(sim.particles().clumps.body[0].velocity.norm() < 1e-4);
+  CHECK(sim.boundary<W>().contact_count() >= 3);  // rests on three or more pebbles
+  // No pebble sinks below the floor by more than the static overlap scale.
+  for (std::size_t i = 0; i < sim.particles().size(); ++i)
+    CHECK(sim.particles().z[i] - sim.particles().radius[i] > -weight / lp.normal_stiffness);
+}
