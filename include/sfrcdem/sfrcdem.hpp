@@ -12,3 +12,4 @@
 #include "sfrcdem/boundary/wall.hpp"
 #include "sfrcdem/observe/energy_ledger.hpp"
 #include "sfrcdem/simulation.hpp"
+#include "sfrcdem/shpb/shpb.hpp"
