@@ -24,6 +24,7 @@
 #include "sfrcdem/core/group_table.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/neighbor/verlet_list.hpp"
+#include "sfrcdem/observe/crack_log.hpp"
 #include "sfrcdem/observe/energy_ledger.hpp"
 #include "sfrcdem/observe/progress.hpp"
 
@@ -76,6 +77,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
           max_reference_gap_ = std::max(max_reference_gap_, p.linear.reference_gap);
     });
     for (std::size_t i = 0; i < particles_.size(); ++i) (void)groups_.group(particles_.phase[i], particles_.phase[i]);
+    std::vector<std::string> names;
+    for (const core::GroupEntry& g : groups_.groups()) names.push_back(g.name);
+    cracks_.set_groups(std::move(names));
   }
 
   // ---- access ---------------------------------------------------------------------------
@@ -98,6 +102,90 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     return groups_.template params<I>()[std::get<I>(contacts_).params[c]];
   }
   const neighbor::VerletList& neighbors() const { return neighbors_; }
+  const observe::CrackLog& cracks() const { return cracks_; }
+
+  /// Number of intact bonds (all bonded laws).
+  std::size_t bond_count() const {
+    std::size_t n = 0;
+    for_each_law([&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      if constexpr (L::bonded) {
+        const auto& cl = std::get<I>(contacts_);
+        for (std::size_t c = 0; c < cl.size(); ++c) n += L::is_bonded(cl.state[c]) ? 1 : 0;
+      }
+    });
+    return n;
+  }
+
+  // ---- bonds ----------------------------------------------------------------------------
+  /// Installs a bond between particles a and b with the bonded law of their group (PFC `bond`):
+  /// stress free at the current configuration, whatever the gap. An unbonded contact of the
+  /// pair is replaced. Throws if the group has no bonded law.
+  void install_bond(std::uint32_t a, std::uint32_t b) {
+    if (a == b || a >= particles_.size() || b >= particles_.size())
+      throw InputError("install_bond: particles " + std::to_string(a) + " and " + std::to_string(b) +
+                       " are not two particles of the simulation");
+    if (a > b) std::swap(a, b);
+    const std::uint32_t group = groups_.group(particles_.phase[a], particles_.phase[b]);
+    const core::LawChoice choice = groups_.groups()[group].bonded;
+    if (!choice.valid())
+      throw InputError("contact group " + groups_.groups()[group].name + " has no bonded law: cannot bond particles " +
+                       std::to_string(a) + " and " + std::to_string(b));
+    if (neighbors_.needs_rebuild(particles_)) rebuild(0.0);
+    const std::uint32_t slot = neighbors_.find(a, b);
+    if (slot != neighbor::kNoSlot && pair_contact_[slot] != kNoContact) remove_encoded(pair_contact_[slot]);
+    else if (slot == neighbor::kNoSlot) remove_pair_without_slot(a, b);
+    const contact::ContactGeometry g = geometry(a, b, 0.0);
+    dispatch_law(choice.law, [&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      if constexpr (L::bonded) {
+        typename L::State s;
+        L::initialize(groups_.template params<I>()[choice.params], g, s);
+        const std::size_t c = std::get<I>(contacts_).add(a, b, group, choice.params, slot, s);
+        if (slot != neighbor::kNoSlot) pair_contact_[slot] = encode(I, c);
+      } else {
+        throw InputError("the bonded law of group " + groups_.groups()[group].name + " is not a bonded law");
+      }
+    });
+  }
+
+  /// Installs bonds on every pair whose gap is ≤ `gap_tolerance` [m] and whose group has a
+  /// bonded law and passes `select(group_index)`. Returns the number installed.
+  template <class Select>
+  std::size_t install_bonds(double gap_tolerance, Select&& select) {
+    require_finite("install_bonds.gap_tolerance", gap_tolerance);
+    if (options_.skin < gap_tolerance) options_.skin = 1.05 * gap_tolerance;
+    neighbors_.invalidate();
+    rebuild(0.0);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    const auto& offsets = neighbors_.offsets();
+    const auto& nbr = neighbors_.neighbors();
+    for (std::uint32_t a = 0; a < neighbors_.particle_count(); ++a)
+      for (std::uint32_t k = offsets[a]; k < offsets[a + 1]; ++k) {
+        const std::uint32_t b = nbr[k];
+        const std::uint32_t group = groups_.group(particles_.phase[a], particles_.phase[b]);
+        if (!groups_.groups()[group].bonded.valid() || !select(group)) continue;
+        if (geometry(a, b, 0.0).gap > gap_tolerance) continue;
+        const std::uint32_t code = pair_contact_[k];
+        if (code != kNoContact && is_bonded_code(code)) continue;
+        pairs.emplace_back(a, b);
+      }
+    for (const auto& [a, b] : pairs) install_bond(a, b);
+    return pairs.size();
+  }
+  std::size_t install_bonds(double gap_tolerance) {
+    return install_bonds(gap_tolerance, [](std::uint32_t) { return true; });
+  }
+
+  // ---- clumps ---------------------------------------------------------------------------
+  /// Turns clump b into free balls in place (positions, velocities and spins kept; each ball
+  /// gets the mass of its own sphere at `density`), e.g. a rigid fibre before it is bonded
+  /// into a flexible cluster. Returns the particle range [first, first + count).
+  std::pair<std::size_t, std::size_t> dissolve_clump(std::size_t b, double density) {
+    const auto range = particles_.dissolve_clump(b, density);
+    neighbors_.invalidate();
+    return range;
+  }
   double time() const { return time_; }
   std::uint64_t step_count() const { return steps_; }
   std::size_t contact_count() const {
@@ -390,7 +478,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       using L = std::tuple_element_t<I, std::tuple<Laws...>>;
       const auto& params = groups_.template params<I>()[choice.params];
       typename L::State s;
-      L::initialize(params, g, s);
+      // A bonded law's contact made by touching is unbonded (PFC pb_state 0).
+      if constexpr (requires { L::initialize_unbonded(params, g, s); }) L::initialize_unbonded(params, g, s);
+      else L::initialize(params, g, s);
       if (!L::keeps_contact(params, g, s)) return;
       auto& cl = std::get<I>(contacts_);
       const std::size_t c = cl.add(a, b, group, choice.params, slot, s);
@@ -416,6 +506,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         continue;
       }
       const contact::ContactForce f = L::force(prm, g, cl.state[c], dt, tallies_[cl.group[c]]);
+      if constexpr (L::bonded) {
+        if (cl.state[c].last_break.pending) log_crack(cl.state[c], g, a, b, cl.group[c]);
+      }
       // f acts on piece 2 (b); piece 1 (a) gets the opposite force and moment.
       p.fx[a] -= f.force.x(), p.fy[a] -= f.force.y(), p.fz[a] -= f.force.z();
       p.fx[b] += f.force.x(), p.fy[b] += f.force.y(), p.fz[b] += f.force.z();
@@ -426,6 +519,49 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
     for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) remove_contact<I>(*it);
+  }
+
+  template <class State>
+  void log_crack(State& s, const contact::ContactGeometry& g, std::uint32_t a, std::uint32_t b, std::uint32_t group) {
+    observe::CrackEvent e;
+    e.step = steps_;
+    e.time = time_;
+    e.mode = s.last_break.mode;
+    e.position = g.point;
+    e.normal = g.normal;
+    e.radius = s.section.radius;
+    e.particle1 = a, e.particle2 = b;
+    e.body1 = particles_.body[a], e.body2 = particles_.body[b];
+    e.phase1 = particles_.phase[a], e.phase2 = particles_.phase[b];
+    e.group = group;
+    e.sigma = s.last_break.sigma, e.tau = s.last_break.tau;
+    e.strength = s.last_break.strength;
+    e.energy = s.last_break.energy;
+    cracks_.record(e);
+    s.last_break.pending = false;
+  }
+
+  bool is_bonded_code(std::uint32_t code) const {
+    bool bonded = false;
+    dispatch_law(code >> 28, [&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      if constexpr (L::bonded) bonded = L::is_bonded(std::get<I>(contacts_).state[code & 0x0FFFFFFFu]);
+    });
+    return bonded;
+  }
+  void remove_encoded(std::uint32_t code) {
+    dispatch_law(code >> 28, [&]<std::size_t I>() { remove_contact<I>(code & 0x0FFFFFFFu); });
+  }
+  /// A contact of pair (a, b) that is not in the neighbour list (bonded pairs far apart).
+  void remove_pair_without_slot(std::uint32_t a, std::uint32_t b) {
+    for_each_law([&]<std::size_t I>() {
+      auto& cl = std::get<I>(contacts_);
+      for (std::size_t c = 0; c < cl.size(); ++c)
+        if (cl.i[c] == a && cl.j[c] == b) {
+          remove_contact<I>(c);
+          return;
+        }
+    });
   }
 
   template <std::size_t I>
@@ -446,6 +582,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::vector<contact::EnergyTally> tallies_;  ///< per contact group
   std::vector<std::size_t> removals_;
   SimulationOptions options_;
+  observe::CrackLog cracks_;
   double max_reference_gap_ = 0.0;
   double kinematic_scale_ = 1.0;  ///< 0 while priming the initial forces
   double time_ = 0.0;

@@ -25,7 +25,10 @@
 // to bond_break). tally.broken gets what the bond actually takes out of the system on that step:
 // its strain energy at the start of the step plus the trapezoidal work −½(F̄_old + 0)·Δd −
 // ½(M̄_old + 0)·Δθ done on it, so that work = stored + dissipated holds exactly per contact.
-// The two differ by ½F̄·Δd, which vanishes as the step shrinks.
+// The two differ by ½F̄·Δd, which vanishes as the step shrinks. When the linear part parts
+// while the bond holds, the law books its last half step as LinearPart::release does (the
+// engine only ends contacts that keeps_contact lets go). The dashpots are the linear part's:
+// they act only while the notional surfaces touch.
 // Deviation from MODEL.md §2.6: strengths are compared with a strict `>` (a stress must exceed
 // its strength), so a bond of zero strength survives while it carries no load.
 #include <algorithm>
@@ -135,6 +138,9 @@ struct LinearParallelBond {
     // The bond reads the previous frame from s.linear.normal, which LinearPart::force overwrites:
     // the bond goes first.
     if (s.status == BondStatus::bonded) out = bond_force(p, g, s, tally);
+    // A bond keeps the contact alive when the linear part lets go, so the engine's release
+    // does not run: book the linear part's last half step here (as the engine would).
+    if (s.linear.active && !LinearPart::engaged(p, g)) LinearPart::release(s.linear, g, tally);
     const ContactForce lin = LinearPart::force(p, g, s.linear, dt, tally);
     out.force += lin.force;
     out.moment += lin.moment;
@@ -144,6 +150,12 @@ struct LinearParallelBond {
   /// PFC never deletes a bonded contact; after the break it lives while the linear part touches.
   static bool keeps_contact(const Params& p, const ContactGeometry& g, const State& s) {
     return s.status == BondStatus::bonded || LinearPart::engaged(p, g);
+  }
+
+  /// The engine ends the contact (keeps_contact was false: no bond, linear part apart): the
+  /// linear part's last half step, as linear.hpp books it.
+  static void release(const Params&, const ContactGeometry& g, const State& s, EnergyTally& tally) {
+    LinearPart::release(s.linear, g, tally);
   }
 
   /// Linear strain energy + bond strain energy (MODEL.md §1.5, §2.7) [J].

@@ -47,6 +47,8 @@
 // stored + dissipated holds exactly per contact; the break record gets E_new − E_after, the
 // strain energy released. Monotonic tension to removal: W/A = ½σc·u_t·[1 + ξ(1 − γ²)], of
 // which ½γσc·u_crit is released at removal (MODEL.md §3.3, §3.6).
+// An unbonded contact that parts books its last half step (dashpot, spring and moment-spring
+// release) as LinearPart::release does. See docs/contact_laws.md for the parameter map.
 // Strengths are compared with a strict `>` (as in linear_parallel_bond.hpp).
 #include <algorithm>
 #include <cmath>
@@ -200,6 +202,12 @@ struct SoftBond {
     return is_bonded(s) || g.gap - p.reference_gap <= 0.0;
   }
 
+  /// The engine ends the contact (unbonded and apart): what its springs and dashpot still
+  /// hold leaves the ledger as linear.hpp books it (dashpot half step, release mismatch).
+  static void release(const Params&, const ContactGeometry& g, const State& s, EnergyTally& tally) {
+    book_release(s, g, tally);
+  }
+
   /// Recoverable (secant) strain energy of the springs [J].
   static double strain_energy(const Params&, const State& s) {
     if (is_bonded(s)) return bonded_energy(s, s.normal_force, s.shear_force, s.twisting_moment, s.bending_moment, s.damage);
@@ -293,7 +301,23 @@ struct SoftBond {
     return true;
   }
 
+  /// The last half step of an unbonded contact that ends: the dashpot force of the previous
+  /// step (also left by the bonded dashpot when a bond is removed apart), the springs'
+  /// stored energy minus the half-step work ½F·Δd, and the same for the moment springs.
+  static void book_release(const State& s, const ContactGeometry& g, EnergyTally& tally) {
+    if (s.linear.active) {
+      LinearPart::release(s.linear, g, tally);
+    } else {
+      tally.dashpot += -0.5 * s.linear.dashpot_force.dot(g.displacement_increment);
+    }
+    tally.transition += moment_energy(s, s.twisting_moment, s.bending_moment) -
+                        0.5 * (s.twisting_moment * s.linear.normal + s.bending_moment).dot(g.rotation_increment);
+  }
+
   static ContactForce unbonded_force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
+    // Driven past the point where the engine would have ended it: book the end, then the
+    // linear part carries nothing (and zeroes its state).
+    if (g.gap - p.reference_gap > 0.0) book_release(s, g, tally);
     const Vec3 n_old = s.linear.normal;  // LinearPart::force moves the frame on
     ContactForce out = LinearPart::force(linear_params(p, s.status != BondStatus::never_bonded), g, s.linear, dt, tally);
     if (p.unbonded_moment_resistance == 0 || !s.linear.active) {
@@ -325,7 +349,7 @@ struct SoftBond {
 
   static ContactForce bonded_force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
     const Vec3& n = g.normal;
-    const Vec3& n_old = s.linear.normal;
+    const Vec3 n_old = s.linear.normal;  // a copy: the frame is moved on below
     const BondSection& b = s.section;
     const double beta = p.moment_contribution_factor;
 

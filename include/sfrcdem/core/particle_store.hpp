@@ -148,6 +148,35 @@ class ParticleStore {
     return b;
   }
 
+  /// Turns clump b into free balls (see Simulation::dissolve_clump); later clumps shift down by
+  /// one index. Returns the particle range of its former pebbles.
+  std::pair<std::size_t, std::size_t> dissolve_clump(std::size_t b, double density) {
+    ClumpStore& c = clumps;
+    if (b >= c.size()) throw InputError("dissolve_clump: no clump " + std::to_string(b));
+    require_positive(body_context(b) + "density", density);
+    const std::size_t first = c.first_pebble[b], count = c.pebble_count[b];
+    const RigidBody& rb = c.body[b];
+    for (std::size_t i = first; i < first + count; ++i) {
+      set_velocity(i, rb.pebble_velocity(position(i)));
+      set_angular_velocity(i, rb.angular_velocity);
+      const double m = density * 4.0 / 3.0 * std::numbers::pi * std::pow(radius[i], 3);
+      mass[i] = m;
+      inertia[i] = 0.4 * m * radius[i] * radius[i];
+      body[i] = kNoBody;
+      fixed[i] = c.fixed[b] ? kFixed : kFree;
+      update_inverse(i);
+    }
+    for (std::size_t i = 0; i < size_; ++i)
+      if (body[i] > static_cast<std::int32_t>(b)) --body[i];
+    const std::uint32_t off = c.first_offset[b];
+    c.offset.erase(c.offset.begin() + off, c.offset.begin() + off + static_cast<std::ptrdiff_t>(count));
+    for (std::size_t k = b + 1; k < c.size(); ++k) c.first_offset[k] -= static_cast<std::uint32_t>(count);
+    auto erase = [b](auto& v) { v.erase(v.begin() + static_cast<std::ptrdiff_t>(b)); };
+    erase(c.body), erase(c.real_mass), erase(c.density_scale), erase(c.fixed), erase(c.first_pebble);
+    erase(c.pebble_count), erase(c.first_offset), erase(c.force), erase(c.moment), erase(c.direct_force);
+    return {first, count};
+  }
+
   /// Sets the mass directly (tests, pebbles whose mass belongs to a clump).
   void set_mass(std::size_t i, double m, double moment_of_inertia) {
     require_positive(particle_context(i) + "mass", m);

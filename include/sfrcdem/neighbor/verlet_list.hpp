@@ -144,7 +144,10 @@ class VerletList {
     build(p, [](std::size_t, std::size_t) { return false; });
   }
 
-  std::size_t particle_count() const { return built_size_; }
+  /// Forces a rebuild at the next check (particles changed in a way motion does not show).
+  void invalidate() { built_size_ = std::numeric_limits<std::size_t>::max(); }
+
+  std::size_t particle_count() const { return built_size_ == std::numeric_limits<std::size_t>::max() ? 0 : built_size_; }
   std::size_t pair_count() const { return neighbors_.size(); }
   std::size_t builds() const { return builds_; }
   const std::vector<std::uint32_t>& offsets() const { return offsets_; }

@@ -1,0 +1,55 @@
+#pragma once
+// Applied forces (and moments) on chosen particles, constant or set between steps (a tip load
+// on a cantilever, a pull on a fibre end). Work is booked as body work, F·v^{n+½}·dt, which is
+// exact for a force held over the step (Δx = dt·v^{n+½} in both integrators).
+#include <cstdint>
+#include <vector>
+
+#include "sfrcdem/core/particle_store.hpp"
+
+namespace sfrcdem::boundary {
+
+class PointLoads {
+ public:
+  static constexpr bool is_body_force = true;
+
+  /// Adds (or replaces) the load on particle i.
+  void set(std::uint32_t i, const Vec3& force, const Vec3& moment = Vec3::Zero()) {
+    for (int k = 0; k < 3; ++k) {
+      require_finite("point_load.force", force[k]);
+      require_finite("point_load.moment", moment[k]);
+    }
+    for (Load& l : loads_)
+      if (l.particle == i) {
+        l.force = force, l.moment = moment;
+        return;
+      }
+    loads_.push_back({i, force, moment});
+  }
+  void clear() { loads_.clear(); }
+
+  void apply(core::ParticleStore& p, double /*t*/, double dt) {
+    for (const Load& l : loads_) {
+      if (l.particle >= p.size()) throw InputError("point_load: no particle " + std::to_string(l.particle));
+      p.add_force(l.particle, l.force);
+      p.add_torque(l.particle, l.moment);
+      work_ += (l.force.dot(p.velocity(l.particle)) + l.moment.dot(p.angular_velocity(l.particle))) * dt;
+    }
+  }
+  void prime(core::ParticleStore& p, double /*dt*/) {
+    const double saved = work_;
+    apply(p, 0.0, 0.0);
+    work_ = saved;
+  }
+  double work() const { return work_; }
+
+ private:
+  struct Load {
+    std::uint32_t particle;
+    Vec3 force, moment;
+  };
+  std::vector<Load> loads_;
+  double work_ = 0.0;
+};
+
+}  // namespace sfrcdem::boundary
