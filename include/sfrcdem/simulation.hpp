@@ -352,6 +352,42 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     return r;
   }
 
+  // ---- checkpoint -----------------------------------------------------------------------
+  /// Writes the whole state needed to resume bit for bit (io/checkpoint.hpp writes it to a file
+  /// atomically). The reader must be a Simulation of the same type, group table and boundaries.
+  template <class Writer>
+  void save(Writer& w) const {
+    w.string(checkpoint_signature());
+    w.value(time_), w.value(steps_), w.value(ledger_started_), w.value(initial_energy_), w.value(options_.skin);
+    w.vector(tallies_);
+    particles_.save(w);
+    for_each_law([&]<std::size_t I>() {
+      const auto& cl = std::get<I>(contacts_);
+      w.vector(cl.i), w.vector(cl.j), w.vector(cl.group), w.vector(cl.params), w.vector(cl.state);
+    });
+    if constexpr (requires { integrator_.save(w); }) integrator_.save(w);
+    std::apply([&](const auto&... b) { ([&] { if constexpr (requires { b.save(w); }) b.save(w); }(), ...); },
+               boundaries_);
+    cracks_.save(w);
+  }
+  template <class Reader>
+  void load(Reader& r) {
+    r.expect(checkpoint_signature());
+    r.value(time_), r.value(steps_), r.value(ledger_started_), r.value(initial_energy_), r.value(options_.skin);
+    r.vector(tallies_);
+    if (tallies_.size() != groups_.groups().size()) r.fail("its contact groups differ from this simulation's");
+    particles_.load(r);
+    for_each_law([&]<std::size_t I>() {
+      auto& cl = std::get<I>(contacts_);
+      r.vector(cl.i), r.vector(cl.j), r.vector(cl.group), r.vector(cl.params), r.vector(cl.state);
+      cl.pair.assign(cl.i.size(), neighbor::kNoSlot);
+    });
+    if constexpr (requires { integrator_.load(r); }) integrator_.load(r);
+    std::apply([&](auto&... b) { ([&] { if constexpr (requires { b.load(r); }) b.load(r); }(), ...); }, boundaries_);
+    cracks_.load(r);
+    neighbors_.invalidate();  // rebuilt (and contacts re-attached) at the next step
+  }
+
   // ---- memory ---------------------------------------------------------------------------
   std::size_t bytes() const {
     std::size_t b = particles_.bytes() + neighbors_.bytes() + pair_contact_.capacity() * sizeof(std::uint32_t);
@@ -385,6 +421,14 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   /// Verlet uses F⁰ and the centred-difference scheme can take v^{½} = v⁰ + ½dt·F⁰/m
   /// (without these the schemes drop to first order). The ledger starts after this, from the
   /// kinetic and strain energy of the initial state.
+  /// Names the law set and the sizes of their states, so a checkpoint from another build or
+  /// another simulation type is refused with a clear message.
+  static std::string checkpoint_signature() {
+    std::string s = "sfrcdem-checkpoint-1";
+    ((s += ":" + std::string(Laws::name) + "/" + std::to_string(sizeof(typename Laws::State))), ...);
+    return s + ":" + Integ::name;
+  }
+
   void start(double dt) {
     ledger_started_ = true;
     if (neighbors_.needs_rebuild(particles_)) rebuild(dt);

@@ -39,6 +39,10 @@ class Gravity {
     work_ = saved;
   }
   double work() const { return work_; }
+  template <class Writer>
+  void save(Writer& w) const { w.value(g_), w.value(work_); }
+  template <class Reader>
+  void load(Reader& r) { r.value(g_), r.value(work_); }
   /// Gravity is a body force: the ledger books it as E_body, not E_boundary.
   static constexpr bool is_body_force = true;
   const Vec3& acceleration() const { return g_; }

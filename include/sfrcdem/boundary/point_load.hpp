@@ -42,6 +42,10 @@ class PointLoads {
     work_ = saved;
   }
   double work() const { return work_; }
+  template <class Writer>
+  void save(Writer& w) const { w.vector(loads_), w.value(work_); }
+  template <class Reader>
+  void load(Reader& r) { r.vector(loads_), r.value(work_); }
 
  private:
   struct Load {

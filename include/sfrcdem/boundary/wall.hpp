@@ -157,6 +157,26 @@ class Wall {
     }
   }
 
+  template <class Writer>
+  void save(Writer& w) const {
+    w.string("wall:" + name_);
+    w.value(shape_), w.value(velocity_), w.value(servo_), w.value(servo_enabled_), w.value(force_);
+    w.value(displacement_), w.value(work_), w.value(skin_), w.value(moved_since_build_), w.value(stiffness_sum_);
+    w.value(static_cast<std::uint64_t>(built_for_)), w.value(tally_);
+    w.vector(candidates_), w.vector(states_), w.vector(active_);
+  }
+  template <class Reader>
+  void load(Reader& r) {
+    r.expect("wall:" + name_);
+    r.value(shape_), r.value(velocity_), r.value(servo_), r.value(servo_enabled_), r.value(force_);
+    r.value(displacement_), r.value(work_), r.value(skin_), r.value(moved_since_build_), r.value(stiffness_sum_);
+    std::uint64_t built = 0;
+    r.value(built);
+    built_for_ = static_cast<std::size_t>(built);
+    r.value(tally_);
+    r.vector(candidates_), r.vector(states_), r.vector(active_);
+  }
+
   std::size_t bytes() const {
     return candidates_.capacity() * sizeof(std::uint32_t) + states_.capacity() * sizeof(typename Law::State) +
            active_.capacity();

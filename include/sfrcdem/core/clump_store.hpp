@@ -31,6 +31,21 @@ struct ClumpStore {
   void clear_direct() {
     for (Vec3& f : direct_force) f.setZero();
   }
+
+  template <class Writer>
+  void save(Writer& w) const {
+    w.string("clumps");
+    w.vector(body), w.vector(real_mass), w.vector(density_scale), w.vector(fixed), w.vector(first_pebble);
+    w.vector(pebble_count), w.vector(offset), w.vector(first_offset), w.vector(force), w.vector(moment);
+    w.vector(direct_force);
+  }
+  template <class Reader>
+  void load(Reader& r) {
+    r.expect("clumps");
+    r.vector(body), r.vector(real_mass), r.vector(density_scale), r.vector(fixed), r.vector(first_pebble);
+    r.vector(pebble_count), r.vector(offset), r.vector(first_offset), r.vector(force), r.vector(moment);
+    r.vector(direct_force);
+  }
 };
 
 }  // namespace sfrcdem::core

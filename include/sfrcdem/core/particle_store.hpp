@@ -234,6 +234,25 @@ class ParticleStore {
            fixed.capacity();
   }
 
+  template <class Writer>
+  void save(Writer& w) const {
+    w.string("particles");
+    w.value(static_cast<std::uint64_t>(size_));
+    for (const Column* c : columns()) w.vector(*c);
+    w.vector(phase), w.vector(body), w.vector(fixed);
+    clumps.save(w);
+  }
+  template <class Reader>
+  void load(Reader& r) {
+    r.expect("particles");
+    std::uint64_t n = 0;
+    r.value(n);
+    size_ = static_cast<std::size_t>(n);
+    for (Column* c : columns()) r.vector(*c);
+    r.vector(phase), r.vector(body), r.vector(fixed);
+    clumps.load(r);
+  }
+
   void reserve(std::size_t n) {
     const std::size_t padded = round_up(n);
     for (Column* c : columns()) c->reserve(padded);

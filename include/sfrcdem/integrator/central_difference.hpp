@@ -80,6 +80,11 @@ class CentralDifference {
     }
   }
 
+  template <class Writer>
+  void save(Writer& w) const { w.value(alpha_), w.value(damping_energy_), w.value(constraint_work_); }
+  template <class Reader>
+  void load(Reader& r) { r.value(alpha_), r.value(damping_energy_), r.value(constraint_work_); }
+
   /// Energy removed by local damping so far [J].
   double dissipated_energy() const { return damping_energy_; }
   double constraint_work() const { return constraint_work_; }

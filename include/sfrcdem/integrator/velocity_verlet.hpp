@@ -32,6 +32,10 @@ class VelocityVerlet {
     if (p.clumps.size()) clump_motion::gather_loads(p);
   }
   double dissipated_energy() const { return 0.0; }
+  template <class Writer>
+  void save(Writer& w) const { w.value(constraint_work_); }
+  template <class Reader>
+  void load(Reader& r) { r.value(constraint_work_); }
   /// Work done on the free particles by the imposed motion of fixed ones [J].
   double constraint_work() const { return constraint_work_; }
 

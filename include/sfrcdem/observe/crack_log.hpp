@@ -56,6 +56,11 @@ class CrackLog {
   }
   const std::vector<std::string>& group_names() const { return names_; }
 
+  template <class Writer>
+  void save(Writer& w) const { w.vector(events_), w.vector(counts_); }
+  template <class Reader>
+  void load(Reader& r) { r.vector(events_), r.vector(counts_); }
+
  private:
   static constexpr std::size_t kModes = 4;  // BreakMode values
   std::vector<std::string> names_;

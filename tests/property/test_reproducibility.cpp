@@ -1,0 +1,96 @@
+// Same input → same output, bit for bit; a checkpointed run resumes bit for bit.
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include "sfrcdem/io/checkpoint.hpp"
+#include "support/scenes.hpp"
+
+using namespace sfrcdem;
+using namespace sfrcdem::testing;
+
+namespace {
+
+using Laws = ContactLaws<contact::Linear, contact::LinearParallelBond>;
+using Floor = boundary::PlaneWall<contact::Linear>;
+using Sim = Simulation<Laws, integrator::CentralDifference, boundary::Gravity, Floor>;
+
+/// A bonded, frictional, damped heap of balls and clumps falling on a floor; bonds break.
+Sim make_scene(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  core::ParticleStore store;
+  for (int i = 0; i < 120; ++i)
+    store.add_ball(ball(Vec3(3e-3 * u(rng), 3e-3 * u(rng), 4e-3 + 3e-3 * u(rng)), 0.5e-3 * (1.4 + 0.3 * u(rng)), 2500,
+                        0.1 * Vec3(u(rng), u(rng), u(rng))));
+  std::vector<core::Pebble> pebbles = {{Vec3::Zero(), 0.8e-3}, {Vec3(0.9e-3, 0, 0), 0.6e-3}};
+  const core::ClumpTemplate t = core::make_clump_template(pebbles, 2600);
+  const Quat q = Quat(1.0 + u(rng), u(rng), u(rng), u(rng)).normalized();  // seeded, not Eigen's rand()
+  store.add_clump(t, Vec3(0, 0, 9e-3), q, 0, Vec3::Zero(), Vec3(0, 30, 0));
+  contact::LinearParams lin;
+  lin.normal_stiffness = 2e4;
+  lin.shear_stiffness = 1e4;
+  lin.friction = 0.5;
+  lin.normal_damping_ratio = 0.1;
+  contact::LinearParallelBondParams bond;
+  static_cast<contact::LinearParams&>(bond) = lin;
+  bond.bond_normal_stiffness = 2e9;
+  bond.bond_shear_stiffness = 1e9;
+  bond.bond_tensile_strength = 2e4;
+  bond.bond_cohesion = 4e4;
+  core::GroupTable<contact::Linear, contact::LinearParallelBond> table({"ball"});
+  table.set_unbonded<contact::Linear>(0, 0, lin);
+  table.set_bonded<contact::LinearParallelBond>(0, 0, bond);
+  Sim sim(std::move(store), std::move(table), integrator::CentralDifference{0.1}, boundary::Gravity{},
+          Floor(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, lin, "floor"));
+  sim.install_bonds(0.2e-3);
+  return sim;
+}
+
+bool same_bits(const core::Column& a, const core::Column& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+bool same_state(const Sim& a, const Sim& b) {
+  const auto &p = a.particles(), &q = b.particles();
+  return same_bits(p.x, q.x) && same_bits(p.y, q.y) && same_bits(p.z, q.z) && same_bits(p.vx, q.vx) &&
+         same_bits(p.vz, q.vz) && same_bits(p.wy, q.wy) && a.contact_count() == b.contact_count() &&
+         a.bond_count() == b.bond_count() && a.cracks().size() == b.cracks().size() &&
+         a.energy().slip == b.energy().slip && a.energy().dashpot == b.energy().dashpot &&
+         a.energy().local_damping == b.energy().local_damping;
+}
+
+}  // namespace
+
+TEST_CASE("the same seed gives the same run, bit for bit; another seed differs") {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    Sim a = make_scene(seed), b = make_scene(seed), c = make_scene(seed + 100);
+    for (int s = 0; s < 3000; ++s) a.step(1e-6), b.step(1e-6), c.step(1e-6);
+    CHECK(a.cracks().size() > 0);
+    CHECK(same_state(a, b));
+    CHECK_FALSE(same_state(a, c));
+  }
+}
+
+TEST_CASE("a run checkpointed midway and resumed is identical to the uninterrupted run") {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_checkpoint.bin";
+  for (std::uint64_t seed : {4u, 5u}) {
+    Sim a = make_scene(seed);
+    for (int s = 0; s < 1500; ++s) a.step(1e-6);
+    io::save_checkpoint(a, file);
+    for (int s = 0; s < 1500; ++s) a.step(1e-6);
+
+    Sim b = make_scene(seed);  // same set-up, then the saved state
+    io::load_checkpoint(b, file);
+    CHECK(b.step_count() == 1500);
+    for (int s = 0; s < 1500; ++s) b.step(1e-6);
+    CHECK(a.cracks().size() > 0);
+    CHECK(same_state(a, b));
+    CHECK(a.time() == b.time());
+  }
+  // A checkpoint of another simulation type is refused with a clear message.
+  Simulation<LinearOnly, integrator::VelocityVerlet> other(core::ParticleStore{}, linear_table({}), {});
+  CHECK_THROWS_WITH_AS(io::load_checkpoint(other, file), doctest::Contains("expected section"), InputError);
+  std::filesystem::remove(file);
+}
