@@ -201,8 +201,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     integrator_.pre_force(particles_, dt);
     time_ += dt;
     ++steps_;
-    if (neighbors_.needs_rebuild(particles_)) rebuild(dt);
-    particles_.clear_forces();
+    if (list_is_stale(dt)) rebuild(dt);
+    if constexpr (requires { Integ::clears_forces; }) particles_.clumps.clear_direct();
+    else particles_.clear_forces();
     detect_new_contacts(dt);
     for_each_law([&]<std::size_t I>() { law_forces<I>(dt); });
     std::apply([&](auto&... b) { (b.apply(particles_, time_, dt), ...); }, boundaries_);
@@ -469,7 +470,23 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     return g;
   }
 
+  /// No particle can have moved more than the accumulated max|v|·dt since the last build; while
+  /// that bound stays under skin/2 the list is valid without looking at positions. Clumps place
+  /// their pebbles directly, so with clumps the exact displacement check is used.
+  bool list_is_stale(double dt) {
+    if constexpr (requires { integrator_.max_speed_squared(); }) {
+      if (particles_.clumps.size() == 0 && neighbors_.particle_count() == particles_.size() &&
+          neighbors_.builds() > 0) {
+        drift_bound_ += std::sqrt(integrator_.max_speed_squared()) * dt;
+        if (drift_bound_ <= 0.5 * neighbors_.skin()) return false;
+        return neighbors_.needs_rebuild(particles_);  // the bound is loose: confirm with positions
+      }
+    }
+    return neighbors_.needs_rebuild(particles_);
+  }
+
   void rebuild(double dt) {
+    drift_bound_ = 0.0;
     particles_.check_finite();
     if (options_.skin <= 0) {
       double sum = 0.0;
@@ -629,6 +646,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   observe::CrackLog cracks_;
   double max_reference_gap_ = 0.0;
   double kinematic_scale_ = 1.0;  ///< 0 while priming the initial forces
+  double drift_bound_ = 0.0;      ///< Σ max|v|·dt since the last neighbour build [m]
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
   bool ledger_started_ = false;

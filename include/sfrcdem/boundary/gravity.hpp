@@ -16,13 +16,21 @@ class Gravity {
 
   void apply(core::ParticleStore& p, double /*t*/, double dt) {
     double power = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (p.fixed[i]) continue;
-      const double m = p.mass[i];
-      p.fx[i] += m * g_.x();
-      p.fy[i] += m * g_.y();
-      p.fz[i] += m * g_.z();
-      power += m * (g_.x() * p.vx[i] + g_.y() * p.vy[i] + g_.z() * p.vz[i]);
+    // One column at a time, and only the non-zero components (gravity is usually along z).
+    const double g[3] = {g_.x(), g_.y(), g_.z()};
+    double* f[3] = {p.fx.data(), p.fy.data(), p.fz.data()};
+    const double* v[3] = {p.vx.data(), p.vy.data(), p.vz.data()};
+    const double* m = p.mass.data();
+    const std::uint8_t* fixed = p.fixed.data();
+    for (int k = 0; k < 3; ++k) {
+      if (g[k] == 0.0) continue;
+      double momentum = 0.0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double mi = fixed[i] ? 0.0 : m[i];
+        f[k][i] += mi * g[k];
+        momentum += mi * v[k][i];
+      }
+      power += g[k] * momentum;
     }
     core::ClumpStore& c = p.clumps;
     for (std::size_t b = 0; b < c.size(); ++b) {

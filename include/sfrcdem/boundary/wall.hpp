@@ -110,6 +110,8 @@ class Wall {
       const Vec3 c = p.position(i);
       const double r = p.radius[i];
       const WallPoint w = shape_.contact(c, r);
+      // Most candidates are near the wall but not on it: reject them before building geometry.
+      if (!active_[k] && w.gap > reference_gap()) continue;
       contact::ContactGeometry g;
       g.normal = w.normal;
       g.gap = w.gap;
@@ -183,6 +185,10 @@ class Wall {
   }
 
  private:
+  double reference_gap() const {
+    if constexpr (requires { params_.reference_gap; }) return params_.reference_gap;
+    else return 0.0;
+  }
   bool touching(const contact::ContactGeometry& g) const {
     if constexpr (requires { params_.reference_gap; }) return g.gap - params_.reference_gap <= 0.0;
     else return g.gap <= 0.0;

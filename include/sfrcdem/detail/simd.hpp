@@ -16,5 +16,13 @@ inline void store(double* p, const Batch& b) { b.store_aligned(p); }
 inline Batch abs(const Batch& b) { return xsimd::abs(b); }
 inline Batch sign(const Batch& b) { return xsimd::sign(b); }  // −1, 0 or +1
 inline double reduce_add(const Batch& b) { return xsimd::hadd(b); }
+inline Batch max(const Batch& a, const Batch& b) { return xsimd::max(a, b); }
+inline double reduce_max(const Batch& b) {
+  alignas(64) double lanes[kBatchSize];
+  b.store_aligned(lanes);
+  double m = lanes[0];
+  for (std::size_t k = 1; k < kBatchSize; ++k) m = lanes[k] > m || lanes[k] != lanes[k] ? lanes[k] : m;
+  return m;  // NaN propagates, so a NaN velocity forces a rebuild and its finiteness check
+}
 
 }  // namespace sfrcdem::detail

@@ -36,16 +36,24 @@ class CentralDifference {
     if (p.clumps.size()) clump_motion::leapfrog_start(p, dt);
   }
 
+  /// Drift and zero the force columns (used up by the last post_force) in one pass.
   void pre_force(core::ParticleStore& p, double dt) {
     using detail::Batch;
-    const Batch d(dt);
+    const Batch d(dt), zero(0.0);
+    Batch fastest(0.0);
     for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
-      detail::store(&p.x[i], detail::load(&p.x[i]) + d * detail::load(&p.vx[i]));
-      detail::store(&p.y[i], detail::load(&p.y[i]) + d * detail::load(&p.vy[i]));
-      detail::store(&p.z[i], detail::load(&p.z[i]) + d * detail::load(&p.vz[i]));
+      const Batch vx = detail::load(&p.vx[i]), vy = detail::load(&p.vy[i]), vz = detail::load(&p.vz[i]);
+      detail::store(&p.x[i], detail::load(&p.x[i]) + d * vx);
+      detail::store(&p.y[i], detail::load(&p.y[i]) + d * vy);
+      detail::store(&p.z[i], detail::load(&p.z[i]) + d * vz);
+      for (double* f : {&p.fx[i], &p.fy[i], &p.fz[i], &p.tx[i], &p.ty[i], &p.tz[i]}) detail::store(f, zero);
+      fastest = detail::max(fastest, vx * vx + vy * vy + vz * vz);
     }
+    max_speed_squared_ = detail::reduce_max(fastest);
     if (p.clumps.size()) clump_motion::drift(p, dt);
   }
+  static constexpr bool clears_forces = true;
+  double max_speed_squared() const { return max_speed_squared_; }
 
   void post_force(core::ParticleStore& p, double dt) {
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -93,6 +101,7 @@ class CentralDifference {
   double alpha_ = 0.0;
   double damping_energy_ = 0.0;
   double constraint_work_ = 0.0;
+  double max_speed_squared_ = 0.0;
 };
 
 }  // namespace sfrcdem::integrator

@@ -18,10 +18,14 @@ class VelocityVerlet {
 
   void pre_force(core::ParticleStore& p, double dt) {
     book_constraint_work(p, dt);
-    kick(p, 0.5 * dt);
-    drift(p, dt);
+    max_speed_squared_ = kick_drift_clear(p, 0.5 * dt, dt);
     if (p.clumps.size()) clump_motion::verlet_first_half(p, dt);
   }
+  /// pre_force leaves the force columns zeroed for the coming force evaluation (one pass over
+  /// memory instead of two).
+  static constexpr bool clears_forces = true;
+  /// max |v^{n+½}|² over the particles drifted in the last pre_force [m²/s²].
+  double max_speed_squared() const { return max_speed_squared_; }
   void post_force(core::ParticleStore& p, double dt) {
     kick(p, 0.5 * dt);
     if (p.clumps.size()) clump_motion::verlet_second_half(p, dt);
@@ -53,6 +57,29 @@ class VelocityVerlet {
       detail::store(&p.wz[i], detail::load(&p.wz[i]) + hb * detail::load(&p.tz[i]) * ii);
     }
   }
+  /// v += h·F/m, ω += h·M/I, x += dt·v, F = M = 0, in one pass; returns max |v|².
+  static double kick_drift_clear(core::ParticleStore& p, double h, double dt) {
+    using detail::Batch;
+    const Batch hb(h), d(dt), zero(0.0);
+    Batch fastest(0.0);
+    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+      const Batch im = detail::load(&p.inv_mass[i]), ii = detail::load(&p.inv_inertia[i]);
+      const Batch vx = detail::load(&p.vx[i]) + hb * detail::load(&p.fx[i]) * im;
+      const Batch vy = detail::load(&p.vy[i]) + hb * detail::load(&p.fy[i]) * im;
+      const Batch vz = detail::load(&p.vz[i]) + hb * detail::load(&p.fz[i]) * im;
+      detail::store(&p.vx[i], vx), detail::store(&p.vy[i], vy), detail::store(&p.vz[i], vz);
+      detail::store(&p.wx[i], detail::load(&p.wx[i]) + hb * detail::load(&p.tx[i]) * ii);
+      detail::store(&p.wy[i], detail::load(&p.wy[i]) + hb * detail::load(&p.ty[i]) * ii);
+      detail::store(&p.wz[i], detail::load(&p.wz[i]) + hb * detail::load(&p.tz[i]) * ii);
+      detail::store(&p.x[i], detail::load(&p.x[i]) + d * vx);
+      detail::store(&p.y[i], detail::load(&p.y[i]) + d * vy);
+      detail::store(&p.z[i], detail::load(&p.z[i]) + d * vz);
+      for (double* f : {&p.fx[i], &p.fy[i], &p.fz[i], &p.tx[i], &p.ty[i], &p.tz[i]}) detail::store(f, zero);
+      fastest = detail::max(fastest, vx * vx + vy * vy + vz * vz);
+    }
+    return detail::reduce_max(fastest);
+  }
+
   static void drift(core::ParticleStore& p, double dt) {
     using detail::Batch;
     const Batch d(dt);
@@ -73,6 +100,7 @@ class VelocityVerlet {
   }
 
   double constraint_work_ = 0.0;
+  double max_speed_squared_ = 0.0;
 };
 
 }  // namespace sfrcdem::integrator
