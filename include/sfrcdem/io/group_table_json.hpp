@@ -1,0 +1,307 @@
+#pragma once
+// The contact-group table (core/group_table.hpp) from and to JSON, and the study's table
+// (SEED-SUMMARY §1 Table 1, §2 Tables 2–3) as a ready-made JSON document.
+//
+//   {
+//     "phases": ["matrix", "aggregate", "fiber"],
+//     "groups": [
+//       {"phases": ["matrix", "matrix"],
+//        "unbonded": {"law": "linear_parallel_bond", "params": {...}},
+//        "bonded":   {"law": "linear_parallel_bond", "params": {...}},
+//        "comment": "optional, ignored"},
+//       ...
+//     ],
+//     "comment": "optional, ignored"
+//   }
+//
+// A group is an unordered pair of declared phases (["fiber", "matrix"] names the group
+// "fiber-matrix"). `unbonded` is required: the law and parameters of contacts that form by
+// touching. `bonded` is optional: the law used when bonds are installed (Simulation::install_bond
+// and install_bonds); it must be a bonded law. The law is chosen by its `name` among the
+// compile-time law set of the table; `params` is read through the law's field table
+// (io/json_params.hpp): keys are the parameter names, absent keys keep the defaults, unknown
+// keys are rejected, then the law's `validate` checks ranges.
+// Every rejected input is an InputError naming its path, e.g.
+//   groups[2].bonded.params.bond_tensile_strength must be >= 0, got -1
+//   groups[1].unbonded.law: unknown law 'linaer' (this law set has: linear, linear_parallel_bond)
+//   groups[3].phases: the pair (fiber, matrix) is already declared by groups[1]
+//   groups[0].phases[1]: 'fibre' is not a declared phase (phases: matrix, aggregate, fiber)
+// A table need not cover every phase pair; `GroupTable::require_complete()` checks that it does
+// and names the first missing pair.
+#include <algorithm>
+#include <array>
+#include <map>
+#include <string>
+#include <string_view>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "sfrcdem/concepts.hpp"
+#include "sfrcdem/contact/linear.hpp"
+#include "sfrcdem/contact/linear_parallel_bond.hpp"
+#include "sfrcdem/contact/soft_bond.hpp"
+#include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/group_table.hpp"
+#include "sfrcdem/io/json_params.hpp"
+
+namespace sfrcdem::io {
+
+namespace group_json_detail {
+
+/// "a.b" or, at the root, "b".
+inline std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+/// Rejects keys of object `j` that are not in `allowed`.
+inline void only_keys(const Json& j, const std::string& path, std::initializer_list<std::string_view> allowed) {
+  if (!j.is_object()) throw InputError((path.empty() ? std::string("the group table") : path) + " must be a JSON object");
+  for (const auto& [key, value] : j.items())
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
+      throw InputError(join(path, key) + " is not a known key");
+}
+
+/// The member `key` of `j`; an InputError naming the path when it is absent.
+inline const Json& member(const Json& j, const std::string& path, const std::string& key) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw InputError(join(path, key) + " is missing");
+  return *it;
+}
+
+/// An optional "comment" must at least be a string (so a misplaced object is not ignored).
+inline void check_comment(const Json& j, const std::string& path) {
+  const auto it = j.find("comment");
+  if (it != j.end() && !it->is_string()) throw InputError(join(path, "comment") + " must be a string");
+}
+
+template <ContactLaw... Laws>
+std::string law_names(bool bonded_only) {
+  std::string s;
+  ((bonded_only && !Laws::bonded ? void() : void(s += (s.empty() ? "" : ", ") + std::string(Laws::name))), ...);
+  return s.empty() ? "none" : s;
+}
+
+/// Reads {"law": ..., "params": {...}} at `path` and declares it on group (a, b) of `table`.
+template <ContactLaw... Laws>
+void read_law(core::GroupTable<Laws...>& table, const Json& j, const std::string& path, std::uint16_t a,
+              std::uint16_t b, bool bonded) {
+  only_keys(j, path, {"law", "params"});
+  const Json& law = member(j, path, "law");
+  if (!law.is_string()) throw InputError(join(path, "law") + " must be a string (a law name)");
+  const std::string name = law.get<std::string>();
+  const Json& params = member(j, path, "params");
+  const std::string params_path = join(path, "params");
+  bool found = false;
+  (
+      [&] {
+        if (found || name != Laws::name) return;
+        found = true;
+        if constexpr (Laws::bonded) {
+          const auto p = params_from_json<typename Laws::Params>(params, params_path);
+          if (bonded) table.template set_bonded<Laws>(a, b, p);
+          else table.template set_unbonded<Laws>(a, b, p);
+        } else {
+          if (bonded)
+            throw InputError(join(path, "law") + ": '" + name + "' is not a bonded law (bonded laws of this set: " +
+                             law_names<Laws...>(true) + ")");
+          table.template set_unbonded<Laws>(a, b, params_from_json<typename Laws::Params>(params, params_path));
+        }
+      }(),
+      ...);
+  if (!found)
+    throw InputError(join(path, "law") + ": unknown law '" + name + "' (this law set has: " + law_names<Laws...>(false) +
+                     ")");
+}
+
+template <ContactLaw... Laws>
+Json law_to_json(const core::GroupTable<Laws...>& table, const core::LawChoice& choice) {
+  Json out;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (
+        [&] {
+          if (I != choice.law) return;
+          using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+          out = Json{{"law", std::string(L::name)},
+                     {"params", params_to_json(table.template params<I>()[choice.params])}};
+        }(),
+        ...);
+  }(std::index_sequence_for<Laws...>{});
+  return out;
+}
+
+}  // namespace group_json_detail
+
+/// Reads a group table over the compile-time law set `Laws...` (see the top of this file).
+template <ContactLaw... Laws>
+core::GroupTable<Laws...> group_table_from_json(const Json& j) {
+  using namespace group_json_detail;
+  only_keys(j, "", {"phases", "groups", "comment"});
+  check_comment(j, "");
+
+  const Json& phases = member(j, "", "phases");
+  if (!phases.is_array() || phases.empty()) throw InputError("phases must be a non-empty array of phase names");
+  if (phases.size() > 0xFFFF) throw InputError("phases: at most 65535 phases");
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < phases.size(); ++k) {
+    const std::string where = "phases[" + std::to_string(k) + "]";
+    if (!phases[k].is_string() || phases[k].get<std::string>().empty())
+      throw InputError(where + " must be a non-empty string (a phase name)");
+    const std::string name = phases[k].get<std::string>();
+    if (std::find(names.begin(), names.end(), name) != names.end())
+      throw InputError(where + ": phase '" + name + "' is declared twice");
+    names.push_back(name);
+  }
+  std::string all;
+  for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+  auto phase_of = [&](const Json& v, const std::string& where) -> std::uint16_t {
+    if (!v.is_string()) throw InputError(where + " must be a string (a phase name)");
+    const std::string name = v.get<std::string>();
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) throw InputError(where + ": '" + name + "' is not a declared phase (phases: " + all + ")");
+    return static_cast<std::uint16_t>(it - names.begin());
+  };
+
+  core::GroupTable<Laws...> table(names);
+  const Json& groups = member(j, "", "groups");
+  if (!groups.is_array()) throw InputError("groups must be an array of contact groups");
+  std::map<std::pair<std::uint16_t, std::uint16_t>, std::size_t> declared;  // unordered pair → JSON index
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    const std::string path = "groups[" + std::to_string(g) + "]";
+    const Json& group = groups[g];
+    only_keys(group, path, {"phases", "unbonded", "bonded", "comment"});
+    check_comment(group, path);
+    const Json& pair = member(group, path, "phases");
+    if (!pair.is_array() || pair.size() != 2)
+      throw InputError(path + ".phases must be an array of two phase names, e.g. [\"matrix\", \"fiber\"]");
+    const std::uint16_t a = phase_of(pair[0], path + ".phases[0]");
+    const std::uint16_t b = phase_of(pair[1], path + ".phases[1]");
+    const std::pair<std::uint16_t, std::uint16_t> key{std::min(a, b), std::max(a, b)};
+    if (const auto it = declared.find(key); it != declared.end())
+      throw InputError(path + ".phases: the pair (" + names[a] + ", " + names[b] + ") is already declared by groups[" +
+                       std::to_string(it->second) + "]");
+    declared.emplace(key, g);
+    read_law(table, member(group, path, "unbonded"), path + ".unbonded", a, b, false);
+    if (const auto it = group.find("bonded"); it != group.end()) read_law(table, *it, path + ".bonded", a, b, true);
+  }
+  return table;
+}
+
+/// Writes `table` in the form group_table_from_json reads (every parameter written out).
+template <ContactLaw... Laws>
+Json group_table_to_json(const core::GroupTable<Laws...>& table) {
+  Json groups = Json::array();
+  const auto& names = table.phase_names();
+  for (const core::GroupEntry& e : table.groups()) {
+    Json g;
+    g["phases"] = Json::array({names[e.phase_a], names[e.phase_b]});
+    if (e.unbonded.valid()) g["unbonded"] = group_json_detail::law_to_json(table, e.unbonded);
+    if (e.bonded.valid()) g["bonded"] = group_json_detail::law_to_json(table, e.bonded);
+    groups.push_back(std::move(g));
+  }
+  return Json{{"phases", names}, {"groups", groups}};
+}
+
+/// The SFRC study's contact groups (SEED-SUMMARY §1 Table 1 for the laws, §2 Tables 2 and 3
+/// for the values, in SI units) over the phases matrix, aggregate, fiber. Mapping of the
+/// tables' rows to parameter keys (docs/contact_laws.md §7):
+///   effective modulus E*            → effective_modulus (linear part; soft-bond springs)
+///   damping coefficient             → normal_damping_ratio and shear_damping_ratio
+///   stiffness ratio kn/ks           → stiffness_ratio, and bond_stiffness_ratio for a parallel bond
+///   bond effective modulus Ē*       → bond_effective_modulus (parallel bond)
+///   bond tensile strength, cohesion, friction angle → bond_tensile_strength, bond_cohesion, bond_friction_angle
+///   friction coefficient            → friction
+///   bond radius multiplier, sb_soft, sb_cut → bond_radius_multiplier, softening_factor,
+///                                     softening_tensile_strength_factor
+/// Choices the tables leave open (documented in docs/contact_laws.md §7):
+///   - matrix–matrix and ITZ: the parallel bond also for unbonded contacts (a never-bonded
+///     contact of it is its linear part), with the same values;
+///   - fibre–fibre: bonded = the fibre's own bond (Table 2 steel-fibre column); unbonded =
+///     contacts between different fibres, linear with friction (Table 3 fibre–fibre column);
+///   - fibre–matrix: the soft bond has one set of springs, so bonded contacts take the bond
+///     modulus (20 GPa) and never-bonded contacts the table's E* (10 GPa); λ = 2 in both;
+///   - aggregate–aggregate is not in the study: linear with friction, the matrix's E*,
+///     stiffness ratio, damping and friction (our assumption).
+inline Json study_group_table_json() {
+  return Json::parse(R"json(
+{
+  "comment": "SFRC mesoscale model of the study (SEED-SUMMARY §1-2), SI units; mapping in docs/contact_laws.md §7",
+  "phases": ["matrix", "aggregate", "fiber"],
+  "groups": [
+    {
+      "phases": ["matrix", "matrix"],
+      "comment": "Table 1: linear parallel bond; Table 2 matrix column",
+      "unbonded": {"law": "linear_parallel_bond", "params": {
+        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
+        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
+        "bond_effective_modulus": 24e9, "bond_stiffness_ratio": 1.5,
+        "bond_tensile_strength": 250e6, "bond_cohesion": 350e6, "bond_friction_angle": 45}},
+      "bonded": {"law": "linear_parallel_bond", "params": {
+        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
+        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
+        "bond_effective_modulus": 24e9, "bond_stiffness_ratio": 1.5,
+        "bond_tensile_strength": 250e6, "bond_cohesion": 350e6, "bond_friction_angle": 45}}
+    },
+    {
+      "phases": ["matrix", "aggregate"],
+      "comment": "ITZ. Table 1: parallel bond; Table 2 ITZ column",
+      "unbonded": {"law": "linear_parallel_bond", "params": {
+        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.4,
+        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
+        "bond_effective_modulus": 24e9, "bond_stiffness_ratio": 1.5,
+        "bond_tensile_strength": 220e6, "bond_cohesion": 286e6, "bond_friction_angle": 30}},
+      "bonded": {"law": "linear_parallel_bond", "params": {
+        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.4,
+        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
+        "bond_effective_modulus": 24e9, "bond_stiffness_ratio": 1.5,
+        "bond_tensile_strength": 220e6, "bond_cohesion": 286e6, "bond_friction_angle": 30}}
+    },
+    {
+      "phases": ["fiber", "matrix"],
+      "comment": "Table 1: soft bond; Table 3 fibre-matrix column (bonded: bond modulus 20 GPa; never bonded: E* 10 GPa)",
+      "unbonded": {"law": "soft_bond", "params": {
+        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.4,
+        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2, "bond_radius_multiplier": 2.0,
+        "bond_tensile_strength": 300e6, "bond_cohesion": 450e6, "bond_friction_angle": 45,
+        "softening_factor": 8, "softening_tensile_strength_factor": 0.3}},
+      "bonded": {"law": "soft_bond", "params": {
+        "effective_modulus": 20e9, "stiffness_ratio": 1.5, "friction": 0.4,
+        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2, "bond_radius_multiplier": 2.0,
+        "bond_tensile_strength": 300e6, "bond_cohesion": 450e6, "bond_friction_angle": 45,
+        "softening_factor": 8, "softening_tensile_strength_factor": 0.3}}
+    },
+    {
+      "phases": ["fiber", "fiber"],
+      "comment": "Table 1: inside a fibre linear parallel bond (Table 2 steel-fibre column); between fibres linear + Coulomb (Table 3 fibre-fibre column)",
+      "unbonded": {"law": "linear", "params": {
+        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
+        "normal_damping_ratio": 0.1, "shear_damping_ratio": 0.1}},
+      "bonded": {"law": "linear_parallel_bond", "params": {
+        "effective_modulus": 20e9, "stiffness_ratio": 1.5, "friction": 0.0,
+        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
+        "bond_effective_modulus": 203e9, "bond_stiffness_ratio": 1.5,
+        "bond_tensile_strength": 3500e6, "bond_cohesion": 3000e6, "bond_friction_angle": 0}}
+    },
+    {
+      "phases": ["fiber", "aggregate"],
+      "comment": "Table 1: linear + Coulomb, no bond; Table 3 fibre-aggregate column",
+      "unbonded": {"law": "linear", "params": {
+        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
+        "normal_damping_ratio": 0.1, "shear_damping_ratio": 0.1}}
+    },
+    {
+      "phases": ["aggregate", "aggregate"],
+      "comment": "not in the study: linear + Coulomb with the matrix's E*, stiffness ratio, damping and friction (assumption)",
+      "unbonded": {"law": "linear", "params": {
+        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
+        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2}}
+    }
+  ]
+}
+)json");
+}
+
+/// The study's table over the laws it needs (Table 1), from study_group_table_json().
+inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::SoftBond> study_group_table() {
+  return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(study_group_table_json());
+}
+
+}  // namespace sfrcdem::io
