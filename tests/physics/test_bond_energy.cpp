@@ -4,6 +4,8 @@
 // impacted bonded block with dashpots breaks several bonds and the balance closes to O(dt²).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -20,7 +22,7 @@ namespace {
 /// doctest::Approx with a purely relative tolerance: Approx's default scale of 1 adds an
 /// absolute tolerance of `epsilon`, which would pass anything for quantities far below 1.
 inline doctest::Approx rel(double expected, double tolerance = 1e-12) {
-  return doctest::Approx(expected).epsilon(tolerance).scale(0.0);
+  return sfrcdem::testing::approx(expected).epsilon(tolerance).scale(0.0);
 }
 
 using Laws = ContactLaws<contact::Linear, LinearParallelBond>;

@@ -1,6 +1,8 @@
 // Bonded laws inside the engine: installation, breakage, crack log and the energy ledger.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <numbers>
 
 #include "support/scenes.hpp"
@@ -55,18 +57,18 @@ TEST_CASE("a bonded pair pulled apart breaks at sigma_c A, logs one tension crac
     if (-f > peak) peak = -f, elongation_at_peak = sim.particles().x[1] - 2 * r;
   }
   CHECK(sim.bond_count() == 0);
-  CHECK(peak == doctest::Approx(5e6 * area).epsilon(0.005));
-  CHECK(elongation_at_peak == doctest::Approx(5e6 / 1.5e13).epsilon(0.005));
+  CHECK(peak == sfrcdem::testing::approx(5e6 * area).epsilon(0.005));
+  CHECK(elongation_at_peak == sfrcdem::testing::approx(5e6 / 1.5e13).epsilon(0.005));
   REQUIRE(sim.cracks().size() == 1);
   const observe::CrackEvent& crack = sim.cracks().events()[0];
   CHECK(crack.mode == contact::BreakMode::tension);
-  CHECK(crack.position.x() == doctest::Approx(r + 0.5 * elongation_at_peak).epsilon(1e-3));
-  CHECK(std::abs(crack.normal.x()) == doctest::Approx(1.0));
-  CHECK(crack.radius == doctest::Approx(r));
-  CHECK(crack.energy == doctest::Approx(0.5 * 5e6 * area * 5e6 / 1.5e13).epsilon(0.01));
+  CHECK(crack.position.x() == sfrcdem::testing::approx(r + 0.5 * elongation_at_peak).epsilon(1e-3));
+  CHECK(std::abs(crack.normal.x()) == sfrcdem::testing::approx(1.0));
+  CHECK(crack.radius == sfrcdem::testing::approx(r));
+  CHECK(crack.energy == sfrcdem::testing::approx(0.5 * 5e6 * area * 5e6 / 1.5e13).epsilon(0.01));
   CHECK(sim.cracks().count("matrix-matrix") == 1);
   const auto e = sim.energy();
-  CHECK(e.broken == doctest::Approx(crack.energy).epsilon(0.01));
-  CHECK(e.boundary_work == doctest::Approx(e.broken).epsilon(1e-6));
+  CHECK(e.broken == sfrcdem::testing::approx(crack.energy).epsilon(0.01));
+  CHECK(e.boundary_work == sfrcdem::testing::approx(e.broken).epsilon(1e-6));
   CHECK(std::abs(e.residual()) < 1e-9 * e.boundary_work);
 }

@@ -1,6 +1,8 @@
 // Rigid clumps moved by the engine: free rotation, no internal contacts, collisions, rest.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <random>
 
 #include "support/scenes.hpp"
@@ -102,7 +104,7 @@ TEST_CASE("a clump dropped on a floor comes to rest carrying its weight") {
       std::move(store), linear_table(lp), integrator::CentralDifference{0.5}, boundary::Gravity{},
       W(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, lp, "floor"));
   sim.run(200000, 2e-6);
-  CHECK(-sim.boundary<W>().force().z() == doctest::Approx(weight).epsilon(1e-3));
+  CHECK(-sim.boundary<W>().force().z() == sfrcdem::testing::approx(weight).epsilon(1e-3));
   CHECK(sim.particles().clumps.body[0].velocity.norm() < 1e-4);
   CHECK(sim.boundary<W>().contact_count() >= 3);  // rests on three or more pebbles
   // No pebble sinks below the floor by more than the static overlap scale.

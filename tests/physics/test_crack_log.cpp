@@ -3,6 +3,8 @@
 // a mixed matrix / aggregate / fibre model are told apart.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -21,7 +23,7 @@ namespace {
 /// doctest::Approx with a purely relative tolerance: Approx's default scale of 1 adds an
 /// absolute tolerance of `epsilon`, which would pass anything for quantities far below 1.
 inline doctest::Approx rel(double expected, double tolerance = 1e-12) {
-  return doctest::Approx(expected).epsilon(tolerance).scale(0.0);
+  return sfrcdem::testing::approx(expected).epsilon(tolerance).scale(0.0);
 }
 
 constexpr double pi = std::numbers::pi;

@@ -3,6 +3,8 @@
 // convergence matches the scheme (2 for both), and the period is 2π√(m/k).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -54,11 +56,11 @@ double measured_order() {
 }  // namespace
 
 TEST_CASE("velocity Verlet converges at second order") {
-  CHECK(measured_order<integrator::VelocityVerlet>() == doctest::Approx(2.0).epsilon(0.1));
+  CHECK(measured_order<integrator::VelocityVerlet>() == sfrcdem::testing::approx(2.0).epsilon(0.1));
 }
 
 TEST_CASE("central difference (no damping) converges at second order") {
-  CHECK(measured_order<integrator::CentralDifference>() == doctest::Approx(2.0).epsilon(0.1));
+  CHECK(measured_order<integrator::CentralDifference>() == sfrcdem::testing::approx(2.0).epsilon(0.1));
 }
 
 TEST_CASE("local damping: amplitude drops by sqrt((1-a)/(1+a)) per half cycle (MODEL.md §4.7.3)") {
@@ -95,6 +97,6 @@ TEST_CASE("local damping: amplitude drops by sqrt((1-a)/(1+a)) per half cycle (M
     }
     REQUIRE(peaks.size() >= 2);
     const double expected = std::sqrt((1 - alpha) / (1 + alpha));
-    CHECK(peaks[1] / peaks[0] == doctest::Approx(expected).epsilon(0.01));
+    CHECK(peaks[1] / peaks[0] == sfrcdem::testing::approx(expected).epsilon(0.01));
   }
 }

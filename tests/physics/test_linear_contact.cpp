@@ -1,6 +1,8 @@
 // The linear law inside the engine against the analytic answers of MODEL.md §1.6.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -55,16 +57,16 @@ TEST_CASE("two-ball normal impact: restitution and dashpot energy (MODEL.md §1.
     CAPTURE(beta);
     const double expected = std::exp(-std::numbers::pi * beta / std::sqrt(1 - beta * beta));
     const ImpactResult r = head_on_impact(beta, integrator::VelocityVerlet{});
-    CHECK(r.restitution == doctest::Approx(expected).epsilon(0.01));
-    if (beta > 0) CHECK(r.dashpot_energy == doctest::Approx(1 - expected * expected).epsilon(0.01));
+    CHECK(r.restitution == sfrcdem::testing::approx(expected).epsilon(0.01));
+    if (beta > 0) CHECK(r.dashpot_energy == sfrcdem::testing::approx(1 - expected * expected).epsilon(0.01));
     const ImpactResult c = head_on_impact(beta, integrator::CentralDifference{0.0});
-    CHECK(c.restitution == doctest::Approx(expected).epsilon(0.01));
+    CHECK(c.restitution == sfrcdem::testing::approx(expected).epsilon(0.01));
   }
 }
 
 TEST_CASE("contact duration of an undamped impact is pi/omega") {
   const ImpactResult r = head_on_impact(0.0, integrator::VelocityVerlet{});
-  CHECK(r.contact_time == doctest::Approx(9.366e-6).epsilon(0.01));
+  CHECK(r.contact_time == sfrcdem::testing::approx(9.366e-6).epsilon(0.01));
 }
 
 TEST_CASE("ball resting on a wall under gravity: overlap = m g / kn") {
@@ -84,8 +86,8 @@ TEST_CASE("ball resting on a wall under gravity: overlap = m g / kn") {
     const double dt = 0.1 * std::sqrt(m / 1e5);
     sim.run(20000, dt);
     const double overlap = radius - sim.particles().z[0];
-    CHECK(overlap == doctest::Approx(m * 9.81 / 1e5).epsilon(1e-3));
-    CHECK(sim.boundary<W>().force().z() == doctest::Approx(-m * 9.81).epsilon(1e-3));
+    CHECK(overlap == sfrcdem::testing::approx(m * 9.81 / 1e5).epsilon(1e-3));
+    CHECK(sim.boundary<W>().force().z() == sfrcdem::testing::approx(-m * 9.81).epsilon(1e-3));
   }
 }
 
@@ -139,18 +141,18 @@ TEST_CASE("Coulomb: sticks below mu N, slides above with slip energy mu N s") {
     CAPTURE(ratio);
     const SlideResult r = pull_block(ratio);
     const double T = ratio * mu * m * gz;
-    CHECK(r.shear_displacement == doctest::Approx(T / ks).epsilon(1e-3));
+    CHECK(r.shear_displacement == sfrcdem::testing::approx(T / ks).epsilon(1e-3));
     CHECK(r.slip_energy == 0.0);
   }
   for (const double ratio : {1.2, 2.0, 4.0}) {
     CAPTURE(ratio);
     const SlideResult r = pull_block(ratio);
     const double N = m * gz, T = ratio * mu * N;
-    CHECK(r.normal_force == doctest::Approx(N).epsilon(1e-6));
-    CHECK(r.acceleration == doctest::Approx((T - mu * N) / m).epsilon(1e-6));
+    CHECK(r.normal_force == sfrcdem::testing::approx(N).epsilon(1e-6));
+    CHECK(r.acceleration == sfrcdem::testing::approx((T - mu * N) / m).epsilon(1e-6));
     // Slip distance = total distance less the elastic pre-slip μN/ks.
     const double slip = r.slide_distance - mu * N / ks;
-    CHECK(r.slip_energy == doctest::Approx(mu * N * slip).epsilon(0.01));
+    CHECK(r.slip_energy == sfrcdem::testing::approx(mu * N * slip).epsilon(0.01));
   }
 }
 
@@ -199,12 +201,12 @@ TEST_CASE("objectivity: a rigidly spinning preloaded pair gains no shear force")
         angle += omega * dt;
       }
       const auto& st = sim.contacts<contact::Linear>().state.at(0);
-      CHECK(st.normal_force == doctest::Approx(lp.normal_stiffness * overlap).epsilon(1e-6));
-      CHECK(normal0 == doctest::Approx(lp.normal_stiffness * overlap).epsilon(1e-5));
+      CHECK(st.normal_force == sfrcdem::testing::approx(lp.normal_stiffness * overlap).epsilon(1e-6));
+      CHECK(normal0 == sfrcdem::testing::approx(lp.normal_stiffness * overlap).epsilon(1e-5));
       CHECK(std::abs(st.shear_force.dot(st.normal)) < 1e-9 * (1 + shear0));
       if (preloaded_shear) {
         CHECK(shear0 > 0.01);
-        CHECK(st.shear_force.norm() == doctest::Approx(shear0).epsilon(1e-6));
+        CHECK(st.shear_force.norm() == sfrcdem::testing::approx(shear0).epsilon(1e-6));
       } else {
         CHECK(st.shear_force.norm() < 1e-9 * normal0);
       }

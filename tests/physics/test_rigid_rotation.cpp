@@ -3,6 +3,8 @@
 // second-order convergence on the torque-free symmetric top (MODEL.md §4.7 test 4).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -181,7 +183,7 @@ TEST_CASE("constant torque about a principal axis from rest: omega = M t / I_k")
         CHECK(angle_between(body.orientation, Quat(Eigen::AngleAxisd(discrete, direction)) * q0) <= 1e-10 * angle);
       }
       // Energy gained equals the work with the half-step angular velocity, exactly.
-      CHECK(body.rotational_kinetic_energy() == doctest::Approx(work).epsilon(1e-10));
+      CHECK(body.rotational_kinetic_energy() == sfrcdem::testing::approx(work).epsilon(1e-10));
 
       // Leapfrog form: ω^{n+1/2} = M t_{n+1/2} / I_k.
       Quat q = q0;
@@ -222,7 +224,7 @@ TEST_CASE("torque-free symmetric top: orientation error is second order in dt") 
       }
       for (std::size_t k = 0; k + 1 < errors.size(); ++k) {
         const double order = std::log2(errors[k] / errors[k + 1]);
-        CHECK(order == doctest::Approx(2.0).epsilon(0.05));
+        CHECK(order == sfrcdem::testing::approx(2.0).epsilon(0.05));
       }
       MESSAGE(std::string(scheme == RotationScheme::midpoint ? "midpoint" : "yade")
               << " I3/I1 = " << ratio << ": orientation error after 2 precession periods, 200/400/800/1600 steps: "
@@ -244,7 +246,7 @@ TEST_CASE("midpoint step: rotates about omega^{n+1/2} by 2 atan(|omega| dt/2), a
     const Eigen::AngleAxisd step(q * q0.conjugate());
     const Vec3 axis = step.angle() * step.axis();  // rotation vector of the step
     CHECK((axis.normalized() - omega.normalized()).norm() < 1e-12);
-    CHECK(axis.norm() == doctest::Approx(2.0 * std::atan(0.5 * dt * omega.norm())).epsilon(1e-12));
+    CHECK(axis.norm() == sfrcdem::testing::approx(2.0 * std::atan(0.5 * dt * omega.norm())).epsilon(1e-12));
     // Both frames agree: R(q^{n+1}) ω̄_b = R(q^n) ω̄_b.
     CHECK((q * (q0.conjugate() * omega) - omega).norm() < 1e-12 * omega.norm());
 

@@ -1,6 +1,8 @@
 // Physics of the 1-D FD bar against exact wave results (VALIDATION.md §8 T1, T4, T5).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,7 +16,7 @@ using namespace sfrcdem::shpb;
 namespace {
 // Relative comparison (doctest's default Approx adds an absolute 1.2e-5, too loose for SI
 // values like strains of 1e-4 or times of 1e-5 s).
-doctest::Approx approx(double v) { return doctest::Approx(v).scale(0.0); }
+doctest::Approx approx(double v) { return sfrcdem::testing::approx(v).scale(0.0); }
 }  // namespace
 
 namespace {

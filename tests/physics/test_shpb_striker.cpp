@@ -1,6 +1,8 @@
 // Strikers and prescribed pulses against exact 1-D results (VALIDATION.md §3.2, §8 T2, T3, T7).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,7 +16,7 @@ using namespace sfrcdem::shpb;
 namespace {
 // Relative comparison (doctest's default Approx adds an absolute 1.2e-5, too loose for SI
 // values like strains of 1e-4 or times of 1e-5 s).
-doctest::Approx approx(double v) { return doctest::Approx(v).scale(0.0); }
+doctest::Approx approx(double v) { return sfrcdem::testing::approx(v).scale(0.0); }
 }  // namespace
 
 namespace {

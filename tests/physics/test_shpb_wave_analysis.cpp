@@ -2,6 +2,8 @@
 // third bar between the two bars (VALIDATION.md §3.3–3.4, §8 T8 without the DEM).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,7 +19,7 @@ using namespace sfrcdem::shpb;
 namespace {
 // Relative comparison (doctest's default Approx adds an absolute 1.2e-5, too loose for SI
 // values like strains of 1e-4 or times of 1e-5 s).
-doctest::Approx approx(double v) { return doctest::Approx(v).scale(0.0); }
+doctest::Approx approx(double v) { return sfrcdem::testing::approx(v).scale(0.0); }
 }  // namespace
 
 TEST_CASE("three-wave analysis of an elastic FD specimen: stress, strain and equilibrium") {

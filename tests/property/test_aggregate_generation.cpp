@@ -3,6 +3,8 @@
 // volume and protrusion bounds.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -31,7 +33,7 @@ TEST_CASE("random aggregates over 300 seeds: closed convex hulls, normalised, st
     CHECK(poly.is_convex());
     CHECK(poly.volume() > 0);
     CHECK(poly.centroid().norm() < 1e-10);
-    CHECK(s.statistics().sieve_size == doctest::Approx(1.0).epsilon(1e-8));
+    CHECK(s.statistics().sieve_size == sfrcdem::testing::approx(1.0).epsilon(1e-8));
     const ShapeStatistics& st = s.statistics();
     CHECK((st.elongation > 0 && st.elongation <= 1));
     CHECK((st.flatness > 0 && st.flatness <= 1));
@@ -60,7 +62,7 @@ TEST_CASE("pebble fills of round, flat and elongated aggregates") {
     const PebbleFill fill = fill_with_pebbles(body, params);
     CAPTURE(k);
     CHECK(fill.target_reached);
-    CHECK(fill.volume_ratio == doctest::Approx(1.0).epsilon(0.03));
+    CHECK(fill.volume_ratio == sfrcdem::testing::approx(1.0).epsilon(0.03));
     for (const Sphere& pb : fill.pebbles) {
       CHECK(body.signed_distance(pb.center) < 0);
       CHECK(pb.radius + body.signed_distance(pb.center) <= params.max_protrusion_ratio * d_eq * (1 + 1e-12));

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -41,7 +43,7 @@ TEST_CASE("aggregate shape: vertices lie on the ellipsoid, split by half, azimut
     REQUIRE(v.size() == 25);
     for (std::size_t i = 0; i < v.size(); ++i) {
       const Vec3 u(v[i].x() / p.semi_axis_1, v[i].y() / p.semi_axis_2, v[i].z() / p.semi_axis_3);
-      CHECK(u.squaredNorm() == doctest::Approx(1.0).epsilon(1e-12));
+      CHECK(u.squaredNorm() == sfrcdem::testing::approx(1.0).epsilon(1e-12));
       if (i < 12) CHECK(v[i].z() >= 0.0);
       else CHECK(v[i].z() <= 0.0);
     }
@@ -97,8 +99,8 @@ TEST_CASE("aggregate shape: normalised to centroid, principal axes and unit siev
     CHECK(std::abs(i(1, 2)) < 1e-10 * scale);
     CHECK(i(0, 0) <= i(1, 1));  // x: smallest moment (long axis)
     CHECK(i(1, 1) <= i(2, 2));
-    CHECK(s.statistics().sieve_size == doctest::Approx(1.0).epsilon(1e-9));
-    CHECK(sieve_size(s.polyhedron()) == doctest::Approx(1.0).epsilon(1e-9));
+    CHECK(s.statistics().sieve_size == sfrcdem::testing::approx(1.0).epsilon(1e-9));
+    CHECK(sieve_size(s.polyhedron()) == sfrcdem::testing::approx(1.0).epsilon(1e-9));
     CHECK(s.polyhedron().is_convex());
     CHECK(s.polyhedron().vertex_count() == s.raw_vertices().size());  // an ellipsoid's points are all extreme
     const ShapeStatistics& st = s.statistics();
@@ -129,8 +131,8 @@ TEST_CASE("sieve size: box min(I, (I + S)/√2); ellipsoid √((I² + S²)/2)") 
     for (int k = 0; k < 8; ++k) v.emplace_back((k & 1) * a, ((k >> 1) & 1) * b, ((k >> 2) & 1) * c);
     return ConvexHull(v).polyhedron();
   };
-  CHECK(sieve_size(box(3.0, 2.0, 1.8)) == doctest::Approx(2.0).epsilon(1e-9));
-  CHECK(sieve_size(box(3.0, 2.0, 0.5)) == doctest::Approx(2.5 / std::sqrt(2.0)).epsilon(1e-9));
+  CHECK(sieve_size(box(3.0, 2.0, 1.8)) == sfrcdem::testing::approx(2.0).epsilon(1e-9));
+  CHECK(sieve_size(box(3.0, 2.0, 0.5)) == sfrcdem::testing::approx(2.5 / std::sqrt(2.0)).epsilon(1e-9));
   // Dense points on an ellipsoid with diameters 3, 2, 1: D → √((4 + 1)/2).
   std::vector<Vec3> p;
   const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
@@ -139,7 +141,7 @@ TEST_CASE("sieve size: box min(I, (I + S)/√2); ellipsoid √((I² + S²)/2)") 
     const double z = 1.0 - (2.0 * i + 1.0) / n, s = std::sqrt(1.0 - z * z);
     p.emplace_back(1.5 * s * std::cos(golden * i), 1.0 * s * std::sin(golden * i), 0.5 * z);
   }
-  CHECK(sieve_size(ConvexHull(p).polyhedron()) == doctest::Approx(std::sqrt(2.5)).epsilon(2e-3));
+  CHECK(sieve_size(ConvexHull(p).polyhedron()) == sfrcdem::testing::approx(std::sqrt(2.5)).epsilon(2e-3));
 }
 
 TEST_CASE("aggregate templates: K normalised templates, stable sub-seeds, random placements") {
@@ -150,7 +152,7 @@ TEST_CASE("aggregate templates: K normalised templates, stable sub-seeds, random
   seven.template_count = 7;
   const AggregateTemplateSet more(seven, 2024);
   for (std::size_t k = 0; k < set.size(); ++k) {
-    CHECK(set[k].statistics().sieve_size == doctest::Approx(1.0).epsilon(1e-9));
+    CHECK(set[k].statistics().sieve_size == sfrcdem::testing::approx(1.0).epsilon(1e-9));
     CHECK(set[k].polyhedron().vertices() == more[k].polyhedron().vertices());  // K does not shift streams
     const auto& sp = set.shape_params()[k];
     CHECK(sp.vertex_count >= params.vertex_count_min);
@@ -177,10 +179,10 @@ TEST_CASE("aggregate templates: K normalised templates, stable sub-seeds, random
   for (int c : counts) CHECK(std::abs(c - m / 5) < 4 * std::sqrt(m / 5.0));
   const AggregatePlacement a = set.draw(rng, 0.012, Vec3(0.1, 0.2, 0.3));
   const Polyhedron placed = set.placed(a);
-  CHECK(placed.volume() == doctest::Approx(set.volume(a)).epsilon(1e-12));
-  CHECK(set.volume(a) == doctest::Approx(set[a.template_index].unit_volume() * std::pow(0.012, 3)).epsilon(1e-14));
+  CHECK(placed.volume() == sfrcdem::testing::approx(set.volume(a)).epsilon(1e-12));
+  CHECK(set.volume(a) == sfrcdem::testing::approx(set[a.template_index].unit_volume() * std::pow(0.012, 3)).epsilon(1e-14));
   CHECK((placed.centroid() - a.position).norm() < 1e-12);
-  CHECK(sieve_size(placed) == doctest::Approx(0.012).epsilon(1e-8));
+  CHECK(sieve_size(placed) == sfrcdem::testing::approx(0.012).epsilon(1e-8));
 }
 
 TEST_CASE("aggregate templates: draw_for_volume follows the gradation and the target volume") {
@@ -197,8 +199,8 @@ TEST_CASE("aggregate templates: draw_for_volume follows the gradation and the ta
   }
   MESSAGE(a.size() << " aggregates, volume " << total / target << " of the target, " << fine / total
                    << " by volume below 10 mm (curve: 0.40)");
-  CHECK(total == doctest::Approx(target).epsilon(0.02));
-  CHECK(fine / total == doctest::Approx(0.40).epsilon(0.05));
+  CHECK(total == sfrcdem::testing::approx(target).epsilon(0.02));
+  CHECK(fine / total == sfrcdem::testing::approx(0.40).epsilon(0.05));
 }
 
 TEST_CASE("aggregate shape: bad parameters throw InputError naming the field") {

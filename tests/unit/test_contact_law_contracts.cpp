@@ -4,6 +4,8 @@
 // closed load–unload cycle (work = stored + dissipated), and rejection of bad parameters.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -287,10 +289,10 @@ TEST_CASE_TEMPLATE("contract: Newton's third law under i<->j permutation", L, CO
       REQUIRE((f.force + h.force).norm() <= 1e-12 * (1.0 + f.force.norm()));
       REQUIRE((f.moment + h.moment).norm() <= 1e-12 * (1e-3 + f.moment.norm()));
       REQUIRE(bonded_now<L>(s) == bonded_now<L>(t));
-      REQUIRE(L::strain_energy(p, s) == doctest::Approx(L::strain_energy(p, t)).epsilon(1e-12));
+      REQUIRE(L::strain_energy(p, s) == sfrcdem::testing::approx(L::strain_energy(p, t)).epsilon(1e-12));
       REQUIRE(L::keeps_contact(p, g, s) == L::keeps_contact(p, swapped(g), t));
     }
-    CHECK(ts.total() == doctest::Approx(tt.total()).epsilon(1e-12));
+    CHECK(ts.total() == sfrcdem::testing::approx(tt.total()).epsilon(1e-12));
     if (L::bonded && !bonded_now<L>(s)) ++broke;
   }
   if (L::bonded) CHECK(broke > 0);  // the permutation was tested through bond breaks too
@@ -317,9 +319,9 @@ TEST_CASE_TEMPLATE("contract: objectivity under a rigid rotation of the whole co
       REQUIRE(close(h.force, q * f.force, 1e-3));
       REQUIRE(close(h.moment, q * f.moment, 1e-6));
       REQUIRE(bonded_now<L>(s) == bonded_now<L>(t));
-      REQUIRE(L::strain_energy(p, t) == doctest::Approx(L::strain_energy(p, s)).epsilon(1e-9).scale(1e-15));
+      REQUIRE(L::strain_energy(p, t) == sfrcdem::testing::approx(L::strain_energy(p, s)).epsilon(1e-9).scale(1e-15));
     }
-    CHECK(tt.total() == doctest::Approx(ts.total()).epsilon(1e-9).scale(1e-15));
+    CHECK(tt.total() == sfrcdem::testing::approx(ts.total()).epsilon(1e-9).scale(1e-15));
     if (L::bonded && !bonded_now<L>(s)) ++broke;
   }
   if (L::bonded) CHECK(broke > 0);

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -96,7 +98,7 @@ TEST_CASE("convex hull of 250 random point sets: contains all points, Euler, con
         const double mc = monte_carlo_volume(hull, seed, 40);
         const double exact = hull.polyhedron().volume();
         worst_volume_error = std::max(worst_volume_error, std::abs(mc / exact - 1.0));
-        CHECK(mc == doctest::Approx(exact).epsilon(0.01));
+        CHECK(mc == sfrcdem::testing::approx(exact).epsilon(0.01));
         ++volume_checks;
       }
     } catch (const InputError&) {
@@ -119,7 +121,7 @@ TEST_CASE("convex hull: a cube sampled on a 5x5x5 lattice has 8 vertices, 12 tri
   CHECK(hull.face_count() == 12);
   CHECK(hull.edge_count() == 18);
   for (const Vec3& v : hull.vertices()) CHECK(v.cwiseAbs().minCoeff() == 1.0);
-  CHECK(hull.polyhedron().volume() == doctest::Approx(8.0).epsilon(1e-14));
+  CHECK(hull.polyhedron().volume() == sfrcdem::testing::approx(8.0).epsilon(1e-14));
   check_hull(hull, points);
 }
 
@@ -146,7 +148,7 @@ TEST_CASE("convex hull: a pyramid over a densely sampled square base") {
   const ConvexHull hull(points);
   CHECK(hull.vertex_count() == 5);
   CHECK(hull.face_count() == 6);
-  CHECK(hull.polyhedron().volume() == doctest::Approx(0.7 / 3).epsilon(1e-13));
+  CHECK(hull.polyhedron().volume() == sfrcdem::testing::approx(0.7 / 3).epsilon(1e-13));
   check_hull(hull, points);
 }
 
@@ -160,7 +162,7 @@ TEST_CASE("convex hull: near-duplicate points change nothing") {
     const ConvexHull clean(base), noisy(points);
     CHECK(noisy.vertex_count() == clean.vertex_count());
     CHECK(noisy.face_count() == clean.face_count());
-    CHECK(noisy.polyhedron().volume() == doctest::Approx(clean.polyhedron().volume()).epsilon(1e-10));
+    CHECK(noisy.polyhedron().volume() == sfrcdem::testing::approx(clean.polyhedron().volume()).epsilon(1e-10));
     check_hull(noisy, points);
   }
 }

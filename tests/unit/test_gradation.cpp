@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -46,16 +48,16 @@ TEST_CASE("gradation: interpolation, renormalisation and the two CDFs") {
   const Gradation g = coarse();
   CHECK(g.min_size() == 4.75e-3);
   CHECK(g.max_size() == 19e-3);
-  CHECK(g.percent_passing(7.125e-3) == doctest::Approx(20.0));
+  CHECK(g.percent_passing(7.125e-3) == sfrcdem::testing::approx(20.0));
   CHECK(g.percent_passing(1e-3) == 5.0);
   CHECK(g.percent_passing(30e-3) == 100.0);
   CHECK(g.mass_fraction_below(4.75e-3) == 0.0);
-  CHECK(g.mass_fraction_below(9.5e-3) == doctest::Approx(30.0 / 95.0));
-  CHECK(g.mass_fraction_below(13.0e-3) == doctest::Approx(55.0 / 95.0));  // the empty bin
+  CHECK(g.mass_fraction_below(9.5e-3) == sfrcdem::testing::approx(30.0 / 95.0));
+  CHECK(g.mass_fraction_below(13.0e-3) == sfrcdem::testing::approx(55.0 / 95.0));  // the empty bin
   CHECK(g.mass_fraction_below(19e-3) == 1.0);
   for (double u : {0.0, 0.1, 0.3, 0.5, 0.577, 0.9, 0.999}) {
-    CHECK(g.mass_fraction_below(g.size_at_mass_fraction(u)) == doctest::Approx(u).epsilon(1e-12));
-    CHECK(g.number_fraction_below(g.size_at_number_fraction(u)) == doctest::Approx(u).epsilon(1e-12));
+    CHECK(g.mass_fraction_below(g.size_at_mass_fraction(u)) == sfrcdem::testing::approx(u).epsilon(1e-12));
+    CHECK(g.number_fraction_below(g.size_at_number_fraction(u)) == sfrcdem::testing::approx(u).epsilon(1e-12));
   }
   // The number density is f(d)/d³ up to one constant: compare finite-difference slopes.
   double ratio0 = 0.0;
@@ -65,7 +67,7 @@ TEST_CASE("gradation: interpolation, renormalisation and the two CDFs") {
     const double dm = (g.mass_fraction_below(d + h) - g.mass_fraction_below(d - h)) / (2 * h);
     const double ratio = dn / (dm / (d * d * d));
     if (ratio0 == 0.0) ratio0 = ratio;
-    CHECK(ratio == doctest::Approx(ratio0).epsilon(1e-5));
+    CHECK(ratio == sfrcdem::testing::approx(ratio0).epsilon(1e-5));
   }
 }
 
@@ -103,7 +105,7 @@ TEST_CASE("gradation: sampling reproduces the sieve curve (Kolmogorov-Smirnov)")
   MESSAGE("volume-weighted KS D of number samples: " << dw << " (n_eff " << n_eff << ")");
   CHECK(dw < 1.95 / std::sqrt(n_eff));
   // E[d³] by number: the closed form against the sample mean.
-  CHECK(total / m == doctest::Approx(g.mean_cubed_size_by_number()).epsilon(0.02));
+  CHECK(total / m == sfrcdem::testing::approx(g.mean_cubed_size_by_number()).epsilon(0.02));
 }
 
 TEST_CASE("gradation: sample_for_volume meets the target bin by bin") {
@@ -162,13 +164,13 @@ TEST_CASE("uniform radius: defaults, sampling, mean volume, validation") {
     sum += x;
     sum_v += 4.0 / 3.0 * std::numbers::pi * x * x * x;
   }
-  CHECK(sum / m == doctest::Approx(r.mean_radius()).epsilon(2e-3));
-  CHECK(sum_v / m == doctest::Approx(r.mean_volume()).epsilon(5e-3));
+  CHECK(sum / m == sfrcdem::testing::approx(r.mean_radius()).epsilon(2e-3));
+  CHECK(sum_v / m == sfrcdem::testing::approx(r.mean_volume()).epsilon(5e-3));
   UniformRadius bad{0.8e-3, 0.5e-3};
   CHECK(error_of([&] { bad.validate("matrix."); }).find("matrix.max_radius must be >= min_radius") !=
         std::string::npos);
   UniformRadius zero{0.0, 0.5e-3};
   CHECK(error_of([&] { zero.validate(); }).find("min_radius must be > 0") != std::string::npos);
   const UniformRadius mono{0.5e-3, 0.5e-3};
-  CHECK(mono.mean_volume() == doctest::Approx(4.0 / 3.0 * std::numbers::pi * 1.25e-10));
+  CHECK(mono.mean_volume() == sfrcdem::testing::approx(4.0 / 3.0 * std::numbers::pi * 1.25e-10));
 }

@@ -2,6 +2,8 @@
 // the study's ready-made table (SEED-SUMMARY §1 Table 1, §2 Tables 2–3).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <string>
 
 #include "sfrcdem/io/group_table_json.hpp"
@@ -291,10 +293,10 @@ TEST_CASE("the study's table drives a simulation: a fibre bond gets the steel-fi
   sim.install_bond(0, 2);
   const auto& fibre = sim.contacts<LinearParallelBond>();
   REQUIRE(fibre.size() == 1);
-  CHECK(fibre.state[0].bond_kn == doctest::Approx(203e9 / (2 * r)).epsilon(1e-12).scale(0));
+  CHECK(fibre.state[0].bond_kn == sfrcdem::testing::approx(203e9 / (2 * r)).epsilon(1e-12).scale(0));
   const auto& interface = sim.contacts<SoftBond>();
   REQUIRE(interface.size() == 1);
-  CHECK(interface.state[0].kn == doctest::Approx(20e9 / (r + 0.6e-3)).epsilon(1e-12).scale(0));
-  CHECK(interface.state[0].section.radius == doctest::Approx(2.0 * r).epsilon(1e-12).scale(0));
+  CHECK(interface.state[0].kn == sfrcdem::testing::approx(20e9 / (r + 0.6e-3)).epsilon(1e-12).scale(0));
+  CHECK(interface.state[0].section.radius == sfrcdem::testing::approx(2.0 * r).epsilon(1e-12).scale(0));
   CHECK(sim.groups().groups()[interface.group[0]].name == "fiber-matrix");
 }

@@ -1,6 +1,8 @@
 // Bad input gets an exception whose message names the particle and the field.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <limits>
 #include <string>
 
@@ -72,7 +74,7 @@ TEST_CASE("a time step above the stable one is refused, naming the limiting part
   // Rotation limits: √(I/k_rot) with k_rot = k_s·R² (lever-arm term of MODEL.md §4.5).
   CHECK(e.rotational);
   const double r2 = 1e-6;
-  CHECK(e.critical == doctest::Approx(std::sqrt(sim.particles().inertia[2] / (1e5 * r2))).epsilon(1e-12));
+  CHECK(e.critical == sfrcdem::testing::approx(std::sqrt(sim.particles().inertia[2] / (1e5 * r2))).epsilon(1e-12));
   const std::string m = message_of([&] { sim.run(10, 0.9 * e.critical); });
   CHECK(contains(m, "particle 2"));
   CHECK(contains(m, "time step"));

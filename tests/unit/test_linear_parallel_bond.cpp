@@ -4,6 +4,8 @@
 // balls itself and builds the contact geometry from their states each step.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -124,17 +126,17 @@ static_assert(ContactLaw<LinearParallelBond>);
 TEST_CASE("parallel bond: geometry and stiffness from the bond deformability method (MODEL 2.2)") {
   Pair pair(reference_params());
   const auto& s = pair.s;
-  CHECK(s.section.radius == doctest::Approx(kR));
-  CHECK(s.section.area == doctest::Approx(3.1416e-6).epsilon(1e-4));
-  CHECK(s.section.inertia == doctest::Approx(7.854e-13).epsilon(1e-4));
-  CHECK(s.section.polar == doctest::Approx(1.5708e-12).epsilon(1e-4));
-  CHECK(s.bond_kn == doctest::Approx(kKn));
-  CHECK(s.bond_ks == doctest::Approx(kKs));
+  CHECK(s.section.radius == sfrcdem::testing::approx(kR));
+  CHECK(s.section.area == sfrcdem::testing::approx(3.1416e-6).epsilon(1e-4));
+  CHECK(s.section.inertia == sfrcdem::testing::approx(7.854e-13).epsilon(1e-4));
+  CHECK(s.section.polar == sfrcdem::testing::approx(1.5708e-12).epsilon(1e-4));
+  CHECK(s.bond_kn == sfrcdem::testing::approx(kKn));
+  CHECK(s.bond_ks == sfrcdem::testing::approx(kKs));
   CHECK(s.status == BondStatus::bonded);
   const auto k = LinearParallelBond::stiffness(pair.p, s);
-  CHECK(k.translational == doctest::Approx(kKn * kA));
-  CHECK(k.shear == doctest::Approx(kKs * kA));
-  CHECK(k.rotational == doctest::Approx(kKs * kJ + kKn * kI));
+  CHECK(k.translational == sfrcdem::testing::approx(kKn * kA));
+  CHECK(k.shear == sfrcdem::testing::approx(kKs * kA));
+  CHECK(k.rotational == sfrcdem::testing::approx(kKs * kJ + kKn * kI));
 
   // Radius multiplier and a wall: R̄ = λ·R1, L = R1.
   auto p = reference_params();
@@ -144,8 +146,8 @@ TEST_CASE("parallel bond: geometry and stiffness from the bond deformability met
   wall.radius2 = contact::kWallRadius;
   LinearParallelBond::State w;
   LinearParallelBond::initialize(p, wall, w);
-  CHECK(w.section.radius == doctest::Approx(0.5 * kR));
-  CHECK(w.bond_kn == doctest::Approx(30e9 / kR));
+  CHECK(w.section.radius == sfrcdem::testing::approx(0.5 * kR));
+  CHECK(w.bond_kn == sfrcdem::testing::approx(30e9 / kR));
 
   // Given stiffnesses (PFC pb_kn, pb_ks) are used as they are.
   p.bond_effective_modulus = 0.0;
@@ -170,7 +172,7 @@ TEST_CASE("parallel bond: direct tension breaks at sigma_c A and delta_t, energy
     pair.step(x2);
     if (pair.bonded()) {
       elongation += du;
-      REQUIRE(pair.f.force.x() == doctest::Approx(-kKn * kA * elongation).epsilon(1e-9));
+      REQUIRE(pair.f.force.x() == sfrcdem::testing::approx(-kKn * kA * elongation).epsilon(1e-9));
     }
   }
   REQUIRE_FALSE(pair.bonded());
@@ -179,11 +181,11 @@ TEST_CASE("parallel bond: direct tension breaks at sigma_c A and delta_t, energy
   const double delta_t = 5e6 / kKn;            // 3.333e-7 m
   MESSAGE("tension: F before break ", -force_before, " N, break at ", delta_break, " m, E_pbstrain before ",
           energy_before, " J, tally.broken ", pair.tally.broken, " J, record energy ", pair.s.last_break.energy, " J");
-  CHECK(f_t == doctest::Approx(15.708).epsilon(1e-4));
-  CHECK(delta_break == doctest::Approx(delta_t).epsilon(5e-3));
-  CHECK(-force_before == doctest::Approx(f_t).epsilon(5e-3));
-  CHECK(energy_before == doctest::Approx(2.618e-6).epsilon(5e-3));       // ½ F_t δ_t
-  CHECK(pair.tally.broken == doctest::Approx(energy_before).epsilon(5e-3));
+  CHECK(f_t == sfrcdem::testing::approx(15.708).epsilon(1e-4));
+  CHECK(delta_break == sfrcdem::testing::approx(delta_t).epsilon(5e-3));
+  CHECK(-force_before == sfrcdem::testing::approx(f_t).epsilon(5e-3));
+  CHECK(energy_before == sfrcdem::testing::approx(2.618e-6).epsilon(5e-3));       // ½ F_t δ_t
+  CHECK(pair.tally.broken == sfrcdem::testing::approx(energy_before).epsilon(5e-3));
   CHECK(pair.f.force.norm() == 0.0);  // the bond force drops on the break step
   CHECK(pair.energy() == 0.0);
 
@@ -193,12 +195,12 @@ TEST_CASE("parallel bond: direct tension breaks at sigma_c A and delta_t, energy
   CHECK(contact::is_tensile(rec.mode));
   CHECK(rec.strength == 5e6);
   CHECK(rec.sigma > 5e6);
-  CHECK(rec.sigma == doctest::Approx(5e6).epsilon(5e-3));
-  CHECK(rec.tau == doctest::Approx(0.0));
-  CHECK(rec.energy == doctest::Approx(energy_before).epsilon(5e-3));
+  CHECK(rec.sigma == sfrcdem::testing::approx(5e6).epsilon(5e-3));
+  CHECK(rec.tau == sfrcdem::testing::approx(0.0));
+  CHECK(rec.energy == sfrcdem::testing::approx(energy_before).epsilon(5e-3));
   CHECK(pair.s.status == BondStatus::broken_tension);
   // The ledger closes exactly: the work done on the contact is what the tally took.
-  CHECK(pair.work == doctest::Approx(pair.tally.total() + pair.energy()).epsilon(1e-10));
+  CHECK(pair.work == sfrcdem::testing::approx(pair.tally.total() + pair.energy()).epsilon(1e-10));
 
   // After the break the contact follows the linear part: apart, so it is given up.
   CHECK_FALSE(LinearParallelBond::keeps_contact(pair.p, pair.g, pair.s));
@@ -219,16 +221,16 @@ TEST_CASE("parallel bond: pure shear breaks at c A (MODEL 2.8.2)") {
     pair.step(pair.orbit((pair.steps + 1) * dphi));
     const Vec3 dd = pair.g.displacement_increment;
     slid += (dd - dd.dot(pair.g.normal) * pair.g.normal).norm();
-    if (pair.bonded()) REQUIRE(pair.f.force.norm() == doctest::Approx(kKs * kA * slid).epsilon(1e-6));
+    if (pair.bonded()) REQUIRE(pair.f.force.norm() == sfrcdem::testing::approx(kKs * kA * slid).epsilon(1e-6));
   }
   REQUIRE_FALSE(pair.bonded());
   MESSAGE("pure shear: |F| before break ", shear_before, " N at ", slid, " m");
-  CHECK(shear_before == doctest::Approx(31.416).epsilon(5e-3));  // c·A
-  CHECK(slid == doctest::Approx(1.3333e-6).epsilon(5e-3));
+  CHECK(shear_before == sfrcdem::testing::approx(31.416).epsilon(5e-3));  // c·A
+  CHECK(slid == sfrcdem::testing::approx(1.3333e-6).epsilon(5e-3));
   CHECK(pair.s.last_break.mode == BreakMode::shear);
   CHECK(pair.s.status == BondStatus::broken_shear);
-  CHECK(pair.s.last_break.strength == doctest::Approx(10e6).epsilon(1e-3));  // σ_avg ≈ 0
-  CHECK(pair.tally.broken == doctest::Approx(0.5 * 31.416 * 1.3333e-6).epsilon(1e-2));
+  CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(10e6).epsilon(1e-3));  // σ_avg ≈ 0
+  CHECK(pair.tally.broken == sfrcdem::testing::approx(0.5 * 31.416 * 1.3333e-6).epsilon(1e-2));
 }
 
 TEST_CASE("parallel bond: Mohr-Coulomb shear strength under normal preload (MODEL 2.8.2)") {
@@ -243,8 +245,8 @@ TEST_CASE("parallel bond: Mohr-Coulomb shear strength under normal preload (MODE
     const double opening = c.sigma_avg / kKn;  // elongation that gives σ_avg
     for (int k = 1; k <= n_steps; ++k) pair.step(Vec3(2 * kR + kGap0 + opening * k / n_steps, 0, 0));
     REQUIRE(pair.bonded());
-    CHECK(LinearParallelBond::stresses(pair.p, pair.s).average_normal == doctest::Approx(c.sigma_avg).epsilon(1e-9));
-    CHECK(LinearParallelBond::stresses(pair.p, pair.s).shear_strength == doctest::Approx(c.tau_c).epsilon(1e-4));
+    CHECK(LinearParallelBond::stresses(pair.p, pair.s).average_normal == sfrcdem::testing::approx(c.sigma_avg).epsilon(1e-9));
+    CHECK(LinearParallelBond::stresses(pair.p, pair.s).shear_strength == sfrcdem::testing::approx(c.tau_c).epsilon(1e-4));
     const double dphi = 5e-10 / pair.b.x.norm();
     double tau_before = 0.0;
     int k = 0;
@@ -256,9 +258,9 @@ TEST_CASE("parallel bond: Mohr-Coulomb shear strength under normal preload (MODE
     MESSAGE("preload ", c.sigma_avg, " Pa: shear break at tau ", pair.s.last_break.tau, " Pa, strength ",
             pair.s.last_break.strength, " Pa");
     CHECK(pair.s.last_break.mode == BreakMode::shear);
-    CHECK(pair.s.last_break.strength == doctest::Approx(c.tau_c).epsilon(5e-3));
-    CHECK(pair.s.last_break.tau == doctest::Approx(c.tau_c).epsilon(5e-3));
-    CHECK(tau_before == doctest::Approx(c.tau_c).epsilon(5e-3));
+    CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(c.tau_c).epsilon(5e-3));
+    CHECK(pair.s.last_break.tau == sfrcdem::testing::approx(c.tau_c).epsilon(5e-3));
+    CHECK(tau_before == sfrcdem::testing::approx(c.tau_c).epsilon(5e-3));
   }
 }
 
@@ -280,7 +282,7 @@ TEST_CASE("parallel bond: bending fails in tension at sigma_c/(beta kn R) (MODEL
       pair.step(pair.b.x, Vec3(0, 0, -0.5 * w), Vec3(0, 0, 0.5 * w));
       theta += dtheta;
       if (pair.bonded()) {
-        REQUIRE(pair.f.moment.z() == doctest::Approx(-kKn * kI * theta).epsilon(1e-9));
+        REQUIRE(pair.f.moment.z() == sfrcdem::testing::approx(-kKn * kI * theta).epsilon(1e-9));
         REQUIRE(pair.f.force.norm() < 1e-4);  // second-order closing of the spinning surfaces
       }
     }
@@ -291,9 +293,9 @@ TEST_CASE("parallel bond: bending fails in tension at sigma_c/(beta kn R) (MODEL
     }
     REQUIRE_FALSE(pair.bonded());
     MESSAGE("bending, beta ", c.beta, ": break at ", theta, " rad, M before ", moment_before, " N m");
-    CHECK(theta == doctest::Approx(c.theta).epsilon(5e-3));
+    CHECK(theta == sfrcdem::testing::approx(c.theta).epsilon(5e-3));
     CHECK(pair.s.last_break.mode == BreakMode::tension);
-    if (c.beta == 1.0) CHECK(moment_before == doctest::Approx(3.927e-3).epsilon(5e-3));
+    if (c.beta == 1.0) CHECK(moment_before == sfrcdem::testing::approx(3.927e-3).epsilon(5e-3));
   }
 }
 
@@ -304,11 +306,11 @@ TEST_CASE("parallel bond: twist fails in shear at c/(beta ks R) (MODEL 2.8.4)") 
   while (pair.bonded() && theta < 5e-3) {
     pair.step(pair.b.x, Vec3(-0.5 * w, 0, 0), Vec3(0.5 * w, 0, 0));
     theta += dtheta;
-    if (pair.bonded()) REQUIRE(pair.f.moment.x() == doctest::Approx(-kKs * kJ * theta).epsilon(1e-9));
+    if (pair.bonded()) REQUIRE(pair.f.moment.x() == sfrcdem::testing::approx(-kKs * kJ * theta).epsilon(1e-9));
   }
   REQUIRE_FALSE(pair.bonded());
   MESSAGE("twist: break at ", theta, " rad");
-  CHECK(theta == doctest::Approx(1.3333e-3).epsilon(5e-3));
+  CHECK(theta == sfrcdem::testing::approx(1.3333e-3).epsilon(5e-3));
   CHECK(pair.s.last_break.mode == BreakMode::shear);
 }
 
@@ -347,11 +349,11 @@ TEST_CASE("parallel bond: a rigidly rotated pair keeps its bond loads (MODEL 2.8
               std::abs(s.bond_shear_force.norm() - fs), " N, |dMt| ", std::abs(s.bond_twisting_moment - mt), " N m, |d|Mb|| ",
               std::abs(s.bond_bending_moment.norm() - mb), " N m");
       const double tol = 1e-6;
-      CHECK(s.bond_normal_force == doctest::Approx(fn).epsilon(tol).scale(15.0));
-      CHECK(s.bond_shear_force.norm() == doctest::Approx(fs).epsilon(tol).scale(15.0));
-      CHECK(s.bond_twisting_moment == doctest::Approx(mt).epsilon(tol).scale(1e-2));
-      CHECK(s.bond_bending_moment.norm() == doctest::Approx(mb).epsilon(tol).scale(1e-2));
-      CHECK(pair.f.force.norm() == doctest::Approx(total).epsilon(tol).scale(15.0));
+      CHECK(s.bond_normal_force == sfrcdem::testing::approx(fn).epsilon(tol).scale(15.0));
+      CHECK(s.bond_shear_force.norm() == sfrcdem::testing::approx(fs).epsilon(tol).scale(15.0));
+      CHECK(s.bond_twisting_moment == sfrcdem::testing::approx(mt).epsilon(tol).scale(1e-2));
+      CHECK(s.bond_bending_moment.norm() == sfrcdem::testing::approx(mb).epsilon(tol).scale(1e-2));
+      CHECK(pair.f.force.norm() == sfrcdem::testing::approx(total).epsilon(tol).scale(15.0));
       // The shear force stays in the (rotated) contact plane.
       CHECK(std::abs(s.bond_shear_force.dot(pair.g.normal)) < 1e-12 * (1.0 + fs));
       CHECK(std::abs(s.bond_bending_moment.dot(pair.g.normal)) < 1e-12 * (1.0 + mb));
@@ -367,22 +369,22 @@ TEST_CASE("parallel bond: quasi-static work equals stored plus released energy (
   // Combined loading: compress, shear and bend until the bond breaks, then keep sliding.
   const double dphi = 5e-10 / pair.b.x.norm();
   for (int k = 1; k <= 300; ++k) pair.step(Vec3(2 * kR - 1e-9 * k, 0, 0));
-  CHECK(pair.work == doctest::Approx(pair.energy()).epsilon(1e-9));
+  CHECK(pair.work == sfrcdem::testing::approx(pair.energy()).epsilon(1e-9));
   const double w = 1e-7 / kDt;
   int k = 0;
   while (pair.bonded() && k < 20000) {
     ++k;
     pair.step(pair.orbit(k * dphi), Vec3(0, -0.5 * w, 0), Vec3(0, 0.5 * w, 0));
     // The ledger sees the old force in the old frame: a second-order mismatch while n turns.
-    if (pair.bonded()) REQUIRE(pair.work == doctest::Approx(pair.energy() + pair.tally.slip).epsilon(1e-6));
+    if (pair.bonded()) REQUIRE(pair.work == sfrcdem::testing::approx(pair.energy() + pair.tally.slip).epsilon(1e-6));
   }
   REQUIRE_FALSE(pair.bonded());
   CHECK(pair.tally.broken > 0.0);
   // The contact is in compression: after the break it carries on as the linear law.
   CHECK(LinearParallelBond::keeps_contact(pair.p, pair.g, pair.s));
-  CHECK(pair.f.force.dot(pair.g.normal) == doctest::Approx(pair.s.linear.normal_force));
+  CHECK(pair.f.force.dot(pair.g.normal) == sfrcdem::testing::approx(pair.s.linear.normal_force));
   for (int j = 1; j <= 200; ++j) pair.step(pair.orbit((k + j) * dphi));
-  CHECK(pair.work == doctest::Approx(pair.energy() + pair.tally.total()).epsilon(1e-6));
+  CHECK(pair.work == sfrcdem::testing::approx(pair.energy() + pair.tally.total()).epsilon(1e-6));
   // Pulled apart, the broken contact is given up, where a bond would have held.
   pair.step(Vec3(2 * kR + 1e-6, 0, 0));
   CHECK_FALSE(LinearParallelBond::keeps_contact(pair.p, pair.g, pair.s));

@@ -2,6 +2,8 @@
 // (core/rigid_body.hpp), against closed forms derived below.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -120,17 +122,17 @@ TEST_CASE("the closed forms for two equal balls reduce to the known limits") {
   for (double d : {0.1, 0.5, 1.0, 1.5, 1.9}) {
     const double r = 1.0;
     const TwoBallExact e = two_ball_union(r, r, d);
-    CHECK(e.volume == doctest::Approx(pi * (4 * r - d) * (2 * r + d) * (2 * r + d) / 12).epsilon(1e-13));
-    CHECK(e.axial == doctest::Approx(pi * std::pow(2 * r + d, 3) * (3 * d * d - 18 * d * r + 32 * r * r) / 480)
+    CHECK(e.volume == sfrcdem::testing::approx(pi * (4 * r - d) * (2 * r + d) * (2 * r + d) / 12).epsilon(1e-13));
+    CHECK(e.axial == sfrcdem::testing::approx(pi * std::pow(2 * r + d, 3) * (3 * d * d - 18 * d * r + 32 * r * r) / 480)
                          .epsilon(1e-13));
-    CHECK(e.transverse == doctest::Approx(pi * std::pow(2 * r + d, 3) * (d * d - 6 * d * r + 64 * r * r) / 960)
+    CHECK(e.transverse == sfrcdem::testing::approx(pi * std::pow(2 * r + d, 3) * (d * d - 6 * d * r + 64 * r * r) / 960)
                               .epsilon(1e-13));
-    CHECK(e.centroid == doctest::Approx(0.5 * d).epsilon(1e-13));
+    CHECK(e.centroid == sfrcdem::testing::approx(0.5 * d).epsilon(1e-13));
   }
   // d → 2r: two touching balls (I_axial = 4/5 m r², I_transverse = 2.8 m r², m of one ball).
   const TwoBallExact touching = two_ball_union(1.0, 1.0, 2.0 - 1e-9);
-  CHECK(touching.axial == doctest::Approx(0.8 * ball_volume(1.0)).epsilon(1e-8));
-  CHECK(touching.transverse == doctest::Approx(2.8 * ball_volume(1.0)).epsilon(1e-8));
+  CHECK(touching.axial == sfrcdem::testing::approx(0.8 * ball_volume(1.0)).epsilon(1e-8));
+  CHECK(touching.transverse == sfrcdem::testing::approx(2.8 * ball_volume(1.0)).epsilon(1e-8));
 }
 
 TEST_CASE("a single ball is exact with both methods") {
@@ -139,8 +141,8 @@ TEST_CASE("a single ball is exact with both methods") {
   const double m = rho * ball_volume(r);
   for (MassIntegration method : {MassIntegration::exact_sum, MassIntegration::union_grid}) {
     const MassProperties p = mass_properties(ball, rho, {method});
-    CHECK(p.volume == doctest::Approx(ball_volume(r)).epsilon(1e-13));
-    CHECK(p.mass == doctest::Approx(m).epsilon(1e-13));
+    CHECK(p.volume == sfrcdem::testing::approx(ball_volume(r)).epsilon(1e-13));
+    CHECK(p.mass == sfrcdem::testing::approx(m).epsilon(1e-13));
     CHECK((p.centroid - ball[0].position).norm() < 1e-12 * r + 1e-15);
     CHECK(relative_matrix_error(p.inertia, 0.4 * m * r * r * Mat3::Identity()) < 1e-12);
   }
@@ -160,13 +162,13 @@ TEST_CASE("two touching equal balls: I_axial = 4/5 m r^2, I_transverse = 2.8 m r
     CHECK_FALSE(pebbles_overlap(pair));
     for (MassIntegration method : {MassIntegration::automatic, MassIntegration::union_grid}) {
       const ClumpTemplate t = make_clump_template(pair, rho, {method});
-      CHECK(t.properties.mass == doctest::Approx(2 * m).epsilon(1e-10));
+      CHECK(t.properties.mass == sfrcdem::testing::approx(2 * m).epsilon(1e-10));
       CHECK((t.properties.centroid - c).norm() < 1e-10 * r);
-      CHECK(t.principal.moments[0] == doctest::Approx(0.8 * m * r * r).epsilon(1e-10));
-      CHECK(t.principal.moments[1] == doctest::Approx(2.8 * m * r * r).epsilon(1e-10));
-      CHECK(t.principal.moments[2] == doctest::Approx(2.8 * m * r * r).epsilon(1e-10));
+      CHECK(t.principal.moments[0] == sfrcdem::testing::approx(0.8 * m * r * r).epsilon(1e-10));
+      CHECK(t.principal.moments[1] == sfrcdem::testing::approx(2.8 * m * r * r).epsilon(1e-10));
+      CHECK(t.principal.moments[2] == sfrcdem::testing::approx(2.8 * m * r * r).epsilon(1e-10));
       // The first principal axis is the line of centres.
-      CHECK(std::abs((t.principal.orientation * Vec3::UnitX()).dot(axis)) == doctest::Approx(1.0).epsilon(1e-10));
+      CHECK(std::abs((t.principal.orientation * Vec3::UnitX()).dot(axis)) == sfrcdem::testing::approx(1.0).epsilon(1e-10));
     }
   }
 }
@@ -219,7 +221,7 @@ TEST_CASE("non-overlapping random sets: union quadrature equals the exact sum") 
     const MassProperties grid = sphere_union_mass_properties(pebbles, 2500.0);
     // Disjoint balls: each plane cuts disjoint disks, the integrand is a polynomial between the
     // poles, and 4-point Gauss integrates it exactly — only round-off remains.
-    CHECK(grid.volume == doctest::Approx(exact.volume).epsilon(1e-11));
+    CHECK(grid.volume == sfrcdem::testing::approx(exact.volume).epsilon(1e-11));
     CHECK((grid.centroid - exact.centroid).norm() < 1e-11 * 4e-3);
     CHECK(relative_matrix_error(grid.inertia, exact.inertia) < 1e-11);
     CHECK(make_clump_template(pebbles, 2500.0).method == MassIntegration::exact_sum);
@@ -231,13 +233,13 @@ TEST_CASE("overlapping pebbles: the exact sum overcounts, the union does not") {
   CHECK(pebbles_overlap(pair));
   const MassProperties sum = sphere_sum_mass_properties(pair, 1.0);
   const MassProperties u = mass_properties(pair, 1.0);
-  CHECK(sum.volume == doctest::Approx(2 * ball_volume(1.0)));
-  CHECK(u.volume == doctest::Approx(two_ball_union(1.0, 1.0, 1.0).volume).epsilon(1e-5));
+  CHECK(sum.volume == sfrcdem::testing::approx(2 * ball_volume(1.0)));
+  CHECK(u.volume == sfrcdem::testing::approx(two_ball_union(1.0, 1.0, 1.0).volume).epsilon(1e-5));
   CHECK(make_clump_template(pair, 1.0).method == MassIntegration::union_grid);
   // A ball inside another, and a duplicate, add nothing.
   const Pebble nested[] = {{Vec3::Zero(), 1.0}, {Vec3(0.2, 0.1, 0.0), 0.5}, {Vec3::Zero(), 1.0}};
   const MassProperties n = sphere_union_mass_properties(nested, 1.0);
-  CHECK(n.volume == doctest::Approx(ball_volume(1.0)).epsilon(1e-13));
+  CHECK(n.volume == sfrcdem::testing::approx(ball_volume(1.0)).epsilon(1e-13));
   CHECK(relative_matrix_error(n.inertia, 0.4 * ball_volume(1.0) * Mat3::Identity()) < 1e-12);
 }
 
@@ -251,14 +253,14 @@ TEST_CASE("union mass properties converge with slabs_per_radius and are invarian
     const MassProperties p = mass_properties(pebbles, rho);
     const MassProperties fine = sphere_union_mass_properties(pebbles, rho, 32.0);
     CHECK(relative_matrix_error(p.inertia, fine.inertia) < 5e-5);
-    CHECK(p.volume == doctest::Approx(fine.volume).epsilon(5e-5));
+    CHECK(p.volume == sfrcdem::testing::approx(fine.volume).epsilon(5e-5));
 
     // Translation: the quadrature works about the bounding-box centre, so only round-off changes.
     const Vec3 shift(12.5, -3.25, 0.75);
     std::vector<Pebble> moved = pebbles;
     for (Pebble& q : moved) q.position += shift;
     const MassProperties t = mass_properties(moved, rho);
-    CHECK(t.volume == doctest::Approx(p.volume).epsilon(1e-9));
+    CHECK(t.volume == sfrcdem::testing::approx(p.volume).epsilon(1e-9));
     CHECK((t.centroid - shift - p.centroid).norm() < 1e-9 * 1e-3);
     CHECK(relative_matrix_error(t.inertia, p.inertia) < 1e-8);
 
@@ -270,7 +272,7 @@ TEST_CASE("union mass properties converge with slabs_per_radius and are invarian
     const Mat3 rm = rotation.toRotationMatrix();
     const double dr = relative_matrix_error(r.inertia, rm * p.inertia * rm.transpose());
     worst_rotation = std::max(worst_rotation, dr);
-    CHECK(r.volume == doctest::Approx(p.volume).epsilon(5e-5));
+    CHECK(r.volume == sfrcdem::testing::approx(p.volume).epsilon(5e-5));
     CHECK((r.centroid - (rotation * p.centroid + shift)).norm() < 5e-5 * 1e-3);
     CHECK(dr < 5e-5);
     const PrincipalAxes a = principal_axes(p.inertia), b = principal_axes(r.inertia);
@@ -285,7 +287,7 @@ TEST_CASE("principal frame is right-handed and reproduces the tensor and the peb
     const std::vector<Pebble> pebbles = random_overlapping_clump(rng, 8, 2e-3);
     const ClumpTemplate t = make_clump_template(pebbles, 2500.0);
     const Mat3 r = t.principal.orientation.toRotationMatrix();
-    CHECK(r.determinant() == doctest::Approx(1.0).epsilon(1e-12));
+    CHECK(r.determinant() == sfrcdem::testing::approx(1.0).epsilon(1e-12));
     CHECK((r.transpose() * r - Mat3::Identity()).norm() < 1e-12);
     CHECK(t.principal.moments[0] <= t.principal.moments[1]);
     CHECK(t.principal.moments[1] <= t.principal.moments[2]);
@@ -325,9 +327,9 @@ TEST_CASE("rigid body helpers: inertia, angular velocity, energy, pebble kinemat
     CHECK((inertia * omega - b.angular_momentum).norm() < 1e-12 * b.angular_momentum.norm());
     CHECK((b.inverse_inertia_space() * inertia - Mat3::Identity()).norm() < 1e-12);
     CHECK((b.angular_velocity_from_momentum() - omega).norm() < 1e-12 * omega.norm());
-    CHECK(b.rotational_kinetic_energy() == doctest::Approx(0.5 * omega.dot(inertia * omega)).epsilon(1e-12));
+    CHECK(b.rotational_kinetic_energy() == sfrcdem::testing::approx(0.5 * omega.dot(inertia * omega)).epsilon(1e-12));
     CHECK(b.kinetic_energy() ==
-          doctest::Approx(0.5 * b.mass * b.velocity.squaredNorm() + 0.5 * omega.dot(inertia * omega)).epsilon(1e-12));
+          sfrcdem::testing::approx(0.5 * b.mass * b.velocity.squaredNorm() + 0.5 * omega.dot(inertia * omega)).epsilon(1e-12));
 
     // Pebbles: positions, velocities, and the virtual-power identity Σ(F_p·v_p + M_p·ω) = F·v + M·ω,
     // which holds only if F and M are the right resultants.
@@ -345,7 +347,7 @@ TEST_CASE("rigid body helpers: inertia, angular velocity, energy, pebble kinemat
       pebble_power += forces[p].dot(velocities[p]) + moments[p].dot(omega);
     }
     const BodyLoad load = sum_pebble_loads(b.position, positions, forces, moments);
-    CHECK(pebble_power == doctest::Approx(load.force.dot(b.velocity) + load.moment.dot(omega)).epsilon(1e-12));
+    CHECK(pebble_power == sfrcdem::testing::approx(load.force.dot(b.velocity) + load.moment.dot(omega)).epsilon(1e-12));
     BodyLoad manual;
     for (int p = 0; p < 4; ++p) manual.add(b.position, positions[p], forces[p], moments[p]);
     CHECK(manual.force == load.force);

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -78,8 +80,8 @@ TEST_CASE("pebble fill: five templates at 12 mm, volume, containment, protrusion
     CHECK(fill.pebbles.size() <= static_cast<std::size_t>(params.max_pebbles));
     // Volume of the union, measured independently at a finer integration.
     const MassProperties fine = union_mass_properties(fill.pebbles, 1.0, 320);
-    CHECK(fine.volume == doctest::Approx(body.volume()).epsilon(0.03));
-    CHECK(fill.volume_ratio == doctest::Approx(fine.volume / body.volume()).epsilon(1e-3));
+    CHECK(fine.volume == sfrcdem::testing::approx(body.volume()).epsilon(0.03));
+    CHECK(fill.volume_ratio == sfrcdem::testing::approx(fine.volume / body.volume()).epsilon(1e-3));
     // Centres inside; no pebble crosses the faces by more than the stated bound t ≤ t_max.
     double protrusion = -1e300;
     for (const Sphere& p : fill.pebbles) {
@@ -87,8 +89,8 @@ TEST_CASE("pebble fill: five templates at 12 mm, volume, containment, protrusion
       protrusion = std::max(protrusion, p.radius + body.signed_distance(p.center));
     }
     CHECK(protrusion <= params.max_protrusion_ratio * d_eq * (1 + 1e-12));
-    CHECK(protrusion == doctest::Approx(fill.max_protrusion));
-    CHECK(fill.offset == doctest::Approx(protrusion).epsilon(1e-9));
+    CHECK(protrusion == sfrcdem::testing::approx(fill.max_protrusion));
+    CHECK(fill.offset == sfrcdem::testing::approx(protrusion).epsilon(1e-9));
     // The union follows the faces: its distance from points on the polyhedron's surface.
     std::vector<double> gap;
     for (const Vec3& x : surface_samples(body, 4000, k)) gap.push_back(std::abs(union_distance(fill.pebbles, x)));
@@ -117,7 +119,7 @@ TEST_CASE("pebble fill: inscribed-only pebbles never cross a face") {
   CHECK(fill.offset == 0.0);
   CHECK(fill.max_protrusion <= 1e-12);
   CHECK(fill.volume_ratio < 1.0);
-  CHECK(fill.volume_ratio == doctest::Approx(fill.coverage).epsilon(0.01));
+  CHECK(fill.volume_ratio == sfrcdem::testing::approx(fill.coverage).epsilon(0.01));
   CHECK_FALSE(fill.target_reached);
 }
 
@@ -139,7 +141,7 @@ TEST_CASE("pebble fill: knobs act as stated, and the fill is deterministic") {
   tight.max_protrusion_ratio = 0.002;  // too small to make up the inscribed deficit
   const PebbleFill c = fill_with_pebbles(body, tight);
   CHECK_FALSE(c.target_reached);
-  CHECK(c.offset == doctest::Approx(0.002 * d_eq));
+  CHECK(c.offset == sfrcdem::testing::approx(0.002 * d_eq));
   CHECK(c.volume_ratio < 1.0);
   const PebbleFill again = fill_with_pebbles(body, few);
   REQUIRE(again.pebbles.size() == a.pebbles.size());
@@ -162,7 +164,7 @@ TEST_CASE("pebble fill: a template filled at unit size scales to any size") {
   }
   CHECK(worst < 1e-9);
   const MassProperties scaled = small.properties.scaled(size).with_density(2700.0);
-  CHECK(scaled.mass == doctest::Approx(real.properties.with_density(2700.0).mass).epsilon(1e-9));
+  CHECK(scaled.mass == sfrcdem::testing::approx(real.properties.with_density(2700.0).mass).epsilon(1e-9));
 }
 
 TEST_CASE("pebble fill: principal_clump gives a diagonal body and places back exactly") {
@@ -202,7 +204,7 @@ TEST_CASE("pebble fill: a non-convex body") {
   params.resolution = 64;
   const PebbleFill fill = fill_with_pebbles(dent, params);
   const double d_eq = std::cbrt(6 * dent.volume() / std::numbers::pi);
-  CHECK(fill.volume_ratio == doctest::Approx(1.0).epsilon(0.03));
+  CHECK(fill.volume_ratio == sfrcdem::testing::approx(1.0).epsilon(0.03));
   for (const Sphere& p : fill.pebbles) {
     CHECK(dent.signed_distance(p.center) < 0);
     CHECK(p.radius + dent.signed_distance(p.center) <= params.max_protrusion_ratio * d_eq * (1 + 1e-12));

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -52,11 +54,11 @@ void check_matrix(const Mat3& a, const Mat3& b, double tol) {
 
 TEST_CASE("polyhedron: unit cube is exact") {
   const Polyhedron cube = box(1, 1, 1);
-  CHECK(cube.volume() == doctest::Approx(1.0).epsilon(1e-15));
+  CHECK(cube.volume() == sfrcdem::testing::approx(1.0).epsilon(1e-15));
   CHECK((cube.centroid() - Vec3(0.5, 0.5, 0.5)).norm() < 1e-15);
-  CHECK(cube.surface_area() == doctest::Approx(6.0).epsilon(1e-15));
+  CHECK(cube.surface_area() == sfrcdem::testing::approx(6.0).epsilon(1e-15));
   const MassProperties mp = cube.mass_properties(2400.0);
-  CHECK(mp.mass == doctest::Approx(2400.0).epsilon(1e-15));
+  CHECK(mp.mass == sfrcdem::testing::approx(2400.0).epsilon(1e-15));
   check_matrix(mp.inertia, Mat3::Identity() * 2400.0 / 6.0, 1e-14);
   CHECK(cube.is_convex());
   CHECK(cube.vertex_count() - cube.edge_count() + cube.face_count() == 2);
@@ -72,8 +74,8 @@ TEST_CASE("polyhedron: rotated, translated box: inertia R diag Rᵀ, principal f
     const Polyhedron body = box(a, b, c).transformed(1.0, q, t);
     const MassProperties mp = body.mass_properties(rho);
     const double m = rho * a * b * c;
-    CHECK(mp.volume == doctest::Approx(a * b * c).epsilon(1e-12));
-    CHECK(mp.mass == doctest::Approx(m).epsilon(1e-12));
+    CHECK(mp.volume == sfrcdem::testing::approx(a * b * c).epsilon(1e-12));
+    CHECK(mp.mass == sfrcdem::testing::approx(m).epsilon(1e-12));
     const Mat3 r = q.toRotationMatrix();
     CHECK((mp.centroid - (t + r * Vec3(a, b, c) / 2)).norm() < 1e-11 * t.norm());
     const Vec3 d(m * (b * b + c * c) / 12, m * (c * c + a * a) / 12, m * (a * a + b * b) / 12);
@@ -82,7 +84,7 @@ TEST_CASE("polyhedron: rotated, translated box: inertia R diag Rᵀ, principal f
     Vec3 sorted = d;
     std::sort(sorted.data(), sorted.data() + 3);
     CHECK((pf.moments - sorted).norm() < 1e-10 * sorted.norm());
-    CHECK(pf.axes.determinant() == doctest::Approx(1.0).epsilon(1e-12));
+    CHECK(pf.axes.determinant() == sfrcdem::testing::approx(1.0).epsilon(1e-12));
     check_matrix(pf.axes * pf.moments.asDiagonal() * pf.axes.transpose(), mp.inertia, 1e-10);
     // In the principal frame the body's inertia is diagonal.
     const MassProperties body_frame = mp.transformed(pf.orientation().conjugate());
@@ -97,7 +99,7 @@ TEST_CASE("polyhedron: corner tetrahedron matches the analytic inertia") {
   const std::vector<Vec3> v = {{0, 0, 0}, {a, 0, 0}, {0, b, 0}, {0, 0, c}};
   const Polyhedron tet(v, {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}});
   const double vol = a * b * c / 6, m = rho * vol;
-  CHECK(tet.volume() == doctest::Approx(vol).epsilon(1e-15));
+  CHECK(tet.volume() == sfrcdem::testing::approx(vol).epsilon(1e-15));
   CHECK((tet.centroid() - Vec3(a, b, c) / 4).norm() < 1e-15);
   Mat3 exact;
   exact << 3 * m * (b * b + c * c) / 80, m * a * b / 80, m * a * c / 80,
@@ -140,33 +142,33 @@ TEST_CASE("polyhedron: hull of points on a sphere converges to the sphere") {
 
 TEST_CASE("polyhedron: inside test and signed distance, convex and not") {
   const Polyhedron cube = box(1, 1, 1);
-  CHECK(cube.signed_distance(Vec3(0.5, 0.5, 0.5)) == doctest::Approx(-0.5));
-  CHECK(cube.signed_distance(Vec3(0.9, 0.5, 0.5)) == doctest::Approx(-0.1));
-  CHECK(cube.signed_distance(Vec3(2.0, 0.5, 0.5)) == doctest::Approx(1.0));
-  CHECK(cube.signed_distance(Vec3(2.0, 2.0, 0.5)) == doctest::Approx(std::sqrt(2.0)));
-  CHECK(cube.signed_distance(Vec3(2.0, 2.0, 2.0)) == doctest::Approx(std::sqrt(3.0)));
+  CHECK(cube.signed_distance(Vec3(0.5, 0.5, 0.5)) == sfrcdem::testing::approx(-0.5));
+  CHECK(cube.signed_distance(Vec3(0.9, 0.5, 0.5)) == sfrcdem::testing::approx(-0.1));
+  CHECK(cube.signed_distance(Vec3(2.0, 0.5, 0.5)) == sfrcdem::testing::approx(1.0));
+  CHECK(cube.signed_distance(Vec3(2.0, 2.0, 0.5)) == sfrcdem::testing::approx(std::sqrt(2.0)));
+  CHECK(cube.signed_distance(Vec3(2.0, 2.0, 2.0)) == sfrcdem::testing::approx(std::sqrt(3.0)));
   CHECK(cube.contains(Vec3(0.2, 0.3, 0.4)));
   CHECK_FALSE(cube.contains(Vec3(1.2, 0.3, 0.4)));
-  CHECK(cube.winding_number(Vec3(0.2, 0.3, 0.4)) == doctest::Approx(1.0));
-  CHECK(cube.winding_number(Vec3(3.0, 0.3, 0.4)) == doctest::Approx(0.0));
+  CHECK(cube.winding_number(Vec3(0.2, 0.3, 0.4)) == sfrcdem::testing::approx(1.0));
+  CHECK(std::abs(cube.winding_number(Vec3(3.0, 0.3, 0.4))) < 1e-12);
 
   const Polyhedron dent = dented_cube();
   CHECK_FALSE(dent.is_convex());
-  CHECK(dent.volume() == doctest::Approx(1.0 - 0.5 / 3.0).epsilon(1e-14));
+  CHECK(dent.volume() == sfrcdem::testing::approx(1.0 - 0.5 / 3.0).epsilon(1e-14));
   CHECK(dent.contains(Vec3(0.5, 0.5, 0.3)));
   CHECK_FALSE(dent.contains(Vec3(0.5, 0.5, 0.8)));  // in the dent
   CHECK(dent.contains(Vec3(0.1, 0.5, 0.85)));
   CHECK_FALSE(dent.contains(Vec3(0.1, 0.5, 0.95)));
-  CHECK(dent.signed_distance(Vec3(0.5, 0.5, 0.3)) == doctest::Approx(-0.2));  // nearest: the apex
+  CHECK(dent.signed_distance(Vec3(0.5, 0.5, 0.3)) == sfrcdem::testing::approx(-0.2));  // nearest: the apex
   // Above the apex, inside the dent: distance to the dent's faces x + z = 1 etc.
-  CHECK(dent.signed_distance(Vec3(0.5, 0.5, 0.9)) == doctest::Approx(0.4 / std::sqrt(2.0)));
+  CHECK(dent.signed_distance(Vec3(0.5, 0.5, 0.9)) == sfrcdem::testing::approx(0.4 / std::sqrt(2.0)));
   // Random points: the sign agrees with the winding number, the magnitude with the plane bound.
   Rng rng(1);
   for (int i = 0; i < 2000; ++i) {
     const Vec3 p(uniform_real(rng, -0.5, 1.5), uniform_real(rng, -0.5, 1.5), uniform_real(rng, -0.5, 1.5));
     const double s = dent.signed_distance(p);
     CHECK((s < 0) == (dent.winding_number(p) > 0.5));
-    CHECK(std::abs(s) == doctest::Approx(dent.distance_to_surface(p)));
+    CHECK(std::abs(s) == sfrcdem::testing::approx(dent.distance_to_surface(p)));
     const double sc = cube.signed_distance(p);
     CHECK((sc <= 0) == cube.contains(p));
   }
@@ -177,7 +179,7 @@ TEST_CASE("polyhedron: scaling and density follow similarity") {
   const MassProperties mp = cube.mass_properties(1000.0);
   const MassProperties big = cube.transformed(2.5).mass_properties(1000.0);
   const MassProperties expected = mp.scaled(2.5);
-  CHECK(big.volume == doctest::Approx(expected.volume));
+  CHECK(big.volume == sfrcdem::testing::approx(expected.volume));
   CHECK((big.centroid - expected.centroid).norm() < 1e-12);
   check_matrix(big.inertia, expected.inertia, 1e-12);
   check_matrix(mp.with_density(3000.0).inertia, 3.0 * mp.inertia, 1e-15);

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <set>
 #include <vector>
@@ -25,7 +27,7 @@ TEST_CASE("random: uniform01 lies in the half-open unit interval on a 2^-53 grid
     CHECK(u == uniform01(b));
     sum += u;
   }
-  CHECK(sum / 100000 == doctest::Approx(0.5).epsilon(0.01));
+  CHECK(sum / 100000 == sfrcdem::testing::approx(0.5).epsilon(0.01));
 }
 
 TEST_CASE("random: uniform_index has no bias (chi-square)") {
@@ -52,7 +54,7 @@ TEST_CASE("random: rotations are unit and uniform, directions uniform") {
   const int m = 50000;
   for (int i = 0; i < m; ++i) {
     const Quat q = uniform_rotation(rng);
-    CHECK(q.norm() == doctest::Approx(1.0).epsilon(1e-14));
+    CHECK(q.norm() == sfrcdem::testing::approx(1.0).epsilon(1e-14));
     mean += q.toRotationMatrix();
     dir += uniform_unit_vector(rng);
   }

@@ -2,6 +2,8 @@
 // pulse-overlap check (VALIDATION.md §3.3–3.4).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -15,7 +17,7 @@ using sfrcdem::InputError;
 namespace {
 // Relative comparison (doctest's default Approx adds an absolute 1.2e-5, too loose for SI
 // values like strains of 1e-4 or times of 1e-5 s).
-doctest::Approx approx(double v) { return doctest::Approx(v).scale(0.0); }
+doctest::Approx approx(double v) { return sfrcdem::testing::approx(v).scale(0.0); }
 }  // namespace
 
 namespace {

@@ -3,6 +3,8 @@
 // secant unloading are the reconstruction of §3.3; these tests pin that reconstruction down.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 
@@ -141,16 +143,16 @@ TEST_CASE("soft bond: stiffness and section from the deformability method") {
   p.stiffness_ratio = 1.5;
   p.bond_radius_multiplier = 2.0;  // the study's fibre–matrix interface
   Pair<SoftBond> pair(p);
-  CHECK(pair.s.kn == doctest::Approx(20e9 / (2 * kR)));
-  CHECK(pair.s.ks == doctest::Approx(20e9 / (2 * kR) / 1.5));
-  CHECK(pair.s.section.radius == doctest::Approx(2 * kR));
+  CHECK(pair.s.kn == sfrcdem::testing::approx(20e9 / (2 * kR)));
+  CHECK(pair.s.ks == sfrcdem::testing::approx(20e9 / (2 * kR) / 1.5));
+  CHECK(pair.s.section.radius == sfrcdem::testing::approx(2 * kR));
   const double area = std::numbers::pi * 4 * kR * kR;
-  CHECK(pair.s.linear.kn == doctest::Approx(pair.s.kn * area));
+  CHECK(pair.s.linear.kn == sfrcdem::testing::approx(pair.s.kn * area));
   const auto k = SoftBond::stiffness(pair.p, pair.s);
-  CHECK(k.translational == doctest::Approx(pair.s.kn * area));
-  CHECK(k.shear == doctest::Approx(pair.s.ks * area));
-  CHECK(k.rotational == doctest::Approx(pair.s.ks * pair.s.section.polar + pair.s.kn * pair.s.section.inertia));
-  CHECK(SoftBond::onset_elongation(pair.p, pair.s) == doctest::Approx(5e6 / pair.s.kn));
+  CHECK(k.translational == sfrcdem::testing::approx(pair.s.kn * area));
+  CHECK(k.shear == sfrcdem::testing::approx(pair.s.ks * area));
+  CHECK(k.rotational == sfrcdem::testing::approx(pair.s.ks * pair.s.section.polar + pair.s.kn * pair.s.section.inertia));
+  CHECK(SoftBond::onset_elongation(pair.p, pair.s) == sfrcdem::testing::approx(5e6 / pair.s.kn));
 }
 
 TEST_CASE("soft bond: with xi = 0 it is the parallel bond, step by step (MODEL 3.6.1)") {
@@ -173,15 +175,15 @@ TEST_CASE("soft bond: with xi = 0 it is the parallel bond, step by step (MODEL 3
       brittle.stretch_to(u);
       REQUIRE(soft.bonded() == brittle.bonded());
       REQUIRE((soft.f.force - brittle.f.force).norm() <= 1e-12 * (1.0 + brittle.f.force.norm()));
-      REQUIRE(soft.energy() == doctest::Approx(brittle.energy()).epsilon(1e-12));
+      REQUIRE(soft.energy() == sfrcdem::testing::approx(brittle.energy()).epsilon(1e-12));
     }
     REQUIRE_FALSE(soft.bonded());
-    CHECK(force_before == doctest::Approx(15.708).epsilon(5e-3));
-    CHECK(u == doctest::Approx(3.3333e-7).epsilon(5e-3));
+    CHECK(force_before == sfrcdem::testing::approx(15.708).epsilon(5e-3));
+    CHECK(u == sfrcdem::testing::approx(3.3333e-7).epsilon(5e-3));
     CHECK(soft.s.last_break.mode == BreakMode::tension);
     CHECK(soft.s.status == BondStatus::broken_tension);
-    CHECK(soft.s.last_break.energy == doctest::Approx(brittle.s.last_break.energy).epsilon(1e-12));
-    CHECK(soft.tally.broken == doctest::Approx(brittle.tally.broken).epsilon(1e-12));
+    CHECK(soft.s.last_break.energy == sfrcdem::testing::approx(brittle.s.last_break.energy).epsilon(1e-12));
+    CHECK(soft.tally.broken == sfrcdem::testing::approx(brittle.tally.broken).epsilon(1e-12));
     CHECK(soft.tally.softening == 0.0);
     CHECK(soft.f.force.norm() == 0.0);
   }
@@ -201,8 +203,8 @@ TEST_CASE("soft bond: with xi = 0 it is the parallel bond, step by step (MODEL 3
     }
     REQUIRE_FALSE(soft.bonded());
     CHECK(soft.s.last_break.mode == brittle.s.last_break.mode);
-    CHECK(soft.s.last_break.sigma == doctest::Approx(brittle.s.last_break.sigma).epsilon(1e-12));
-    CHECK(soft.s.last_break.energy == doctest::Approx(brittle.s.last_break.energy).epsilon(1e-12));
+    CHECK(soft.s.last_break.sigma == sfrcdem::testing::approx(brittle.s.last_break.sigma).epsilon(1e-12));
+    CHECK(soft.s.last_break.energy == sfrcdem::testing::approx(brittle.s.last_break.energy).epsilon(1e-12));
   }
 }
 
@@ -218,7 +220,7 @@ TEST_CASE("soft bond: monotonic tension follows the envelope to removal at u_cri
     u += du;
     pair.stretch_to(u);
     if (!pair.bonded()) break;
-    REQUIRE(-pair.f.force.x() == doctest::Approx(envelope_force(u)).epsilon(1e-2));  // point by point
+    REQUIRE(-pair.f.force.x() == sfrcdem::testing::approx(envelope_force(u)).epsilon(1e-2));  // point by point
     REQUIRE(std::abs(pair.residual()) <= 1e-9 * pair.work);
     if (u > kUt * 1.001) {
       softened = true;
@@ -229,24 +231,24 @@ TEST_CASE("soft bond: monotonic tension follows the envelope to removal at u_cri
   REQUIRE(softened);
   REQUIRE_FALSE(pair.bonded());
   const double u_crit = kUt * (1 + 3.0 * (1 - 0.2));
-  CHECK(u_crit == doctest::Approx(1.1333e-6).epsilon(1e-4));
-  CHECK(SoftBond::critical_elongation(pair.p, pair.s) == doctest::Approx(u_crit));
+  CHECK(u_crit == sfrcdem::testing::approx(1.1333e-6).epsilon(1e-4));
+  CHECK(SoftBond::critical_elongation(pair.p, pair.s) == sfrcdem::testing::approx(u_crit));
   MESSAGE("softening tension: removal at ", u, " m, F before ", force_before, " N, work ", pair.work,
           " J, broken ", pair.tally.broken, " J, softening ", pair.tally.softening, " J, residual ", pair.residual(), " J");
-  CHECK(u == doctest::Approx(u_crit).epsilon(5e-3));
-  CHECK(force_before == doctest::Approx(3.1416).epsilon(1e-2));  // γ·F_t
-  CHECK(work_before == doctest::Approx(1.0158e-5).epsilon(1e-2));
-  CHECK(pair.work == doctest::Approx(1.0158e-5).epsilon(1e-2));
+  CHECK(u == sfrcdem::testing::approx(u_crit).epsilon(5e-3));
+  CHECK(force_before == sfrcdem::testing::approx(3.1416).epsilon(1e-2));  // γ·F_t
+  CHECK(work_before == sfrcdem::testing::approx(1.0158e-5).epsilon(1e-2));
+  CHECK(pair.work == sfrcdem::testing::approx(1.0158e-5).epsilon(1e-2));
   // The stored energy at removal (½γσc·u_crit·A) is released; the rest was softening.
   const double released = 0.5 * 0.2 * kSigmaC * u_crit * kA;
-  CHECK(energy_before == doctest::Approx(released).epsilon(1e-2));
-  CHECK(pair.s.last_break.energy == doctest::Approx(released).epsilon(1e-2));
-  CHECK(pair.tally.broken == doctest::Approx(released).epsilon(1e-2));
-  CHECK(pair.tally.softening == doctest::Approx(1.0158e-5 - released).epsilon(1e-2));
+  CHECK(energy_before == sfrcdem::testing::approx(released).epsilon(1e-2));
+  CHECK(pair.s.last_break.energy == sfrcdem::testing::approx(released).epsilon(1e-2));
+  CHECK(pair.tally.broken == sfrcdem::testing::approx(released).epsilon(1e-2));
+  CHECK(pair.tally.softening == sfrcdem::testing::approx(1.0158e-5 - released).epsilon(1e-2));
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
   CHECK(pair.s.last_break.mode == BreakMode::softening_exhausted);
   CHECK(contact::is_tensile(pair.s.last_break.mode));
-  CHECK(pair.s.last_break.strength == doctest::Approx(0.2 * kSigmaC));
+  CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(0.2 * kSigmaC));
   CHECK(pair.s.status == BondStatus::broken_softening);
   CHECK(pair.f.force.norm() == 0.0);
   CHECK_FALSE(SoftBond::keeps_contact(pair.p, pair.g, pair.s));
@@ -259,10 +261,10 @@ TEST_CASE("soft bond: unloading and reloading in softening follow the secant (MO
   const int n_peak = static_cast<int>(std::lround(u_peak / du));
   for (int k = 1; k <= n_peak; ++k) pair.stretch_to(k * du);
   const double f_peak = -pair.f.force.x();
-  CHECK(f_peak == doctest::Approx(envelope_force(u_peak)).epsilon(1e-2));
-  CHECK(f_peak == doctest::Approx(kA * (kSigmaC - kKn / 3.0 * (u_peak - kUt))).epsilon(1e-6));
+  CHECK(f_peak == sfrcdem::testing::approx(envelope_force(u_peak)).epsilon(1e-2));
+  CHECK(f_peak == sfrcdem::testing::approx(kA * (kSigmaC - kKn / 3.0 * (u_peak - kUt))).epsilon(1e-6));
   const double secant = f_peak / u_peak;  // [N/m]
-  CHECK(pair.s.damage == doctest::Approx(1.0 - secant / (kKn * kA)).epsilon(1e-9));
+  CHECK(pair.s.damage == sfrcdem::testing::approx(1.0 - secant / (kKn * kA)).epsilon(1e-9));
   const double softening_at_peak = pair.tally.softening;
   CHECK(softening_at_peak > 0.0);
   // Unload through zero into compression, which keeps the full stiffness.
@@ -270,16 +272,16 @@ TEST_CASE("soft bond: unloading and reloading in softening follow the secant (MO
     const double u = k * du;
     pair.stretch_to(u);
     const double expected = u > 0 ? secant * u : kKn * kA * u;
-    REQUIRE(-pair.f.force.x() == doctest::Approx(expected).epsilon(1e-2).scale(1e-6 * f_peak));
-    REQUIRE(pair.tally.softening == doctest::Approx(softening_at_peak).epsilon(1e-9));
+    REQUIRE(-pair.f.force.x() == sfrcdem::testing::approx(expected).epsilon(1e-2).scale(1e-6 * f_peak));
+    REQUIRE(pair.tally.softening == sfrcdem::testing::approx(softening_at_peak).epsilon(1e-9));
   }
-  CHECK(pair.f.force.x() == doctest::Approx(kKn * kA * 1e-7).epsilon(1e-6));
+  CHECK(pair.f.force.x() == sfrcdem::testing::approx(kKn * kA * 1e-7).epsilon(1e-6));
   // Reload: back along the secant to the same envelope point, then on along the envelope.
   for (int k = -999; k <= n_peak; ++k) pair.stretch_to(k * du);
-  CHECK(-pair.f.force.x() == doctest::Approx(f_peak).epsilon(1e-6));
-  CHECK(pair.tally.softening == doctest::Approx(softening_at_peak).epsilon(1e-6));
+  CHECK(-pair.f.force.x() == sfrcdem::testing::approx(f_peak).epsilon(1e-6));
+  CHECK(pair.tally.softening == sfrcdem::testing::approx(softening_at_peak).epsilon(1e-6));
   for (int k = n_peak + 1; k <= n_peak + 1000; ++k) pair.stretch_to(k * du);
-  CHECK(-pair.f.force.x() == doctest::Approx(envelope_force((n_peak + 1000) * du)).epsilon(1e-2));
+  CHECK(-pair.f.force.x() == sfrcdem::testing::approx(envelope_force((n_peak + 1000) * du)).epsilon(1e-2));
   CHECK(pair.tally.softening > softening_at_peak);
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
   CHECK(pair.bonded());
@@ -301,13 +303,13 @@ TEST_CASE("soft bond: bending drives the softening through the elongation beta R
     // Moment along the envelope: M = σ_env(R̄θ)·I/R̄ (the secant of the peripheral spring).
     const double u = kR * theta;
     const double expected = (u <= kUt ? kKn * u : kSigmaC - kKn / 3.0 * (u - kUt)) * kI / kR;
-    REQUIRE(pair.f.moment.norm() == doctest::Approx(expected).epsilon(1e-2));
+    REQUIRE(pair.f.moment.norm() == sfrcdem::testing::approx(expected).epsilon(1e-2));
   }
   REQUIRE_FALSE(pair.bonded());
   MESSAGE("bending softening: onset ", onset, " rad (M ", moment_at_onset, " N m), removal ", theta, " rad");
-  CHECK(onset == doctest::Approx(3.3333e-4).epsilon(5e-3));
-  CHECK(moment_at_onset == doctest::Approx(3.927e-3).epsilon(5e-3));
-  CHECK(theta == doctest::Approx(1.1333e-3).epsilon(5e-3));
+  CHECK(onset == sfrcdem::testing::approx(3.3333e-4).epsilon(5e-3));
+  CHECK(moment_at_onset == sfrcdem::testing::approx(3.927e-3).epsilon(5e-3));
+  CHECK(theta == sfrcdem::testing::approx(1.1333e-3).epsilon(5e-3));
   CHECK(pair.s.last_break.mode == BreakMode::softening_exhausted);
   CHECK(pair.tally.softening > 0.0);
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
@@ -322,10 +324,10 @@ TEST_CASE("soft bond: shear failure at c A, no softening branch (MODEL 3.6.6)") 
     pair.step(pair.orbit((pair.steps + 1) * dphi));
   }
   REQUIRE_FALSE(pair.bonded());
-  CHECK(shear_before == doctest::Approx(31.416).epsilon(5e-3));
+  CHECK(shear_before == sfrcdem::testing::approx(31.416).epsilon(5e-3));
   CHECK(pair.s.last_break.mode == BreakMode::shear);
   CHECK(pair.s.status == BondStatus::broken_shear);
-  CHECK(pair.s.last_break.strength == doctest::Approx(10e6).epsilon(1e-3));
+  CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(10e6).epsilon(1e-3));
   CHECK(pair.tally.softening == 0.0);
   CHECK(pair.s.damage == 0.0);
   // Apart: the unbonded contact carries nothing and is given up.
@@ -338,21 +340,21 @@ TEST_CASE("soft bond: after debonding the contact slides at mu N and dissipates 
   const double normal_load = 10.0;  // N [N]
   const double closing = normal_load / (kKn * kA);
   for (int k = 1; k <= 500; ++k) pair.stretch_to(-closing * k / 500, 0.0);
-  REQUIRE(pair.f.force.x() == doctest::Approx(normal_load).epsilon(1e-9));
+  REQUIRE(pair.f.force.x() == sfrcdem::testing::approx(normal_load).epsilon(1e-9));
   const double tau_c = 10e6 + normal_load / kA * std::tan(std::numbers::pi / 6);
-  CHECK(SoftBond::stresses(pair.p, pair.s).shear_strength == doctest::Approx(tau_c).epsilon(1e-9));
+  CHECK(SoftBond::stresses(pair.p, pair.s).shear_strength == sfrcdem::testing::approx(tau_c).epsilon(1e-9));
   const double dphi = 5e-10 / pair.b.x.norm();
   int k = 0;
   while (pair.bonded() && k < 20000) pair.step(pair.orbit(++k * dphi));
   REQUIRE_FALSE(pair.bonded());
   CHECK(pair.s.last_break.mode == BreakMode::shear);
-  CHECK(pair.s.last_break.strength == doctest::Approx(tau_c).epsilon(1e-6));
+  CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(tau_c).epsilon(1e-6));
   CHECK(pair.tally.softening == 0.0);
   CHECK(SoftBond::keeps_contact(pair.p, pair.g, pair.s));  // still pressed together
   // The shear force is cut to μN on the removal step; the cut part is released.
   const double mu_n = 0.4 * normal_load;
   const auto shear_of = [&](const Vec3& f) { return (f - f.dot(pair.g.normal) * pair.g.normal).norm(); };
-  CHECK(shear_of(pair.f.force) == doctest::Approx(mu_n).epsilon(1e-6));
+  CHECK(shear_of(pair.f.force) == sfrcdem::testing::approx(mu_n).epsilon(1e-6));
   CHECK(pair.tally.broken > 0.0);
   const double slip_before = pair.tally.slip;
   const double s_total = 1e-5;
@@ -361,15 +363,15 @@ TEST_CASE("soft bond: after debonding the contact slides at mu N and dissipates 
   for (int j = 1; j <= n_slide; ++j) {
     pair.step(pair.orbit(++k * dphi));
     const double fn = pair.f.force.dot(pair.g.normal);
-    REQUIRE(fn == doctest::Approx(normal_load).epsilon(1e-4));
-    REQUIRE(shear_of(pair.f.force) == doctest::Approx(0.4 * fn).epsilon(1e-9));
+    REQUIRE(fn == sfrcdem::testing::approx(normal_load).epsilon(1e-4));
+    REQUIRE(shear_of(pair.f.force) == sfrcdem::testing::approx(0.4 * fn).epsilon(1e-9));
     REQUIRE(pair.s.linear.slipping);
   }
   MESSAGE("pull-out: slip energy ", pair.tally.slip - slip_before, " J for mu N s = ", mu_n * s_total, " J");
-  CHECK(pair.tally.slip - slip_before == doctest::Approx(mu_n * s_total).epsilon(1e-3));
+  CHECK(pair.tally.slip - slip_before == sfrcdem::testing::approx(mu_n * s_total).epsilon(1e-3));
   CHECK(std::abs(pair.residual()) <= 1e-6 * pair.work);
   CHECK(SoftBond::strain_energy(pair.p, pair.s) ==
-        doctest::Approx(0.5 * normal_load * normal_load / (kKn * kA) + 0.5 * mu_n * mu_n / (kKs * kA)).epsilon(1e-6));
+        sfrcdem::testing::approx(0.5 * normal_load * normal_load / (kKn * kA) + 0.5 * mu_n * mu_n / (kKs * kA)).epsilon(2e-5));
 }
 
 TEST_CASE("soft bond: optional moment resistance of the unbonded contact") {
@@ -389,14 +391,14 @@ TEST_CASE("soft bond: optional moment resistance of the unbonded contact") {
     p.bending_friction_multiplier = 0.5;
     Pair<SoftBond> pair(p, 0.0, false);
     for (int k = 1; k <= 100; ++k) pair.stretch_to(-closing * k / 100, 0.0);
-    REQUIRE(pair.f.force.x() == doctest::Approx(normal_load).epsilon(1e-9));  // never bonded: absolute mode
+    REQUIRE(pair.f.force.x() == sfrcdem::testing::approx(normal_load).epsilon(1e-9));  // never bonded: absolute mode
     pair.step(pair.b.x, Vec3(0, 0, -0.5 * w), Vec3(0, 0, 0.5 * w));
-    CHECK(pair.f.moment.norm() == doctest::Approx(kKn * kI * 1e-7).epsilon(1e-6));
+    CHECK(pair.f.moment.norm() == sfrcdem::testing::approx(kKn * kI * 1e-7).epsilon(1e-6));
     for (int k = 1; k <= 2000; ++k) pair.step(pair.b.x, Vec3(0, 0, -0.5 * w), Vec3(0, 0, 0.5 * w));
-    CHECK(pair.f.moment.norm() == doctest::Approx(0.5 * normal_load * kR / 4).epsilon(1e-3));
+    CHECK(pair.f.moment.norm() == sfrcdem::testing::approx(0.5 * normal_load * kR / 4).epsilon(1e-3));
     CHECK(pair.s.bending_slip);
     for (int k = 1; k <= 4000; ++k) pair.step(pair.b.x, Vec3(-0.5 * w, 0, 0), Vec3(0.5 * w, 0, 0));
-    CHECK(std::abs(pair.s.twisting_moment) == doctest::Approx(0.65 * 0.4 * normal_load * kR).epsilon(1e-3));
+    CHECK(std::abs(pair.s.twisting_moment) == sfrcdem::testing::approx(0.65 * 0.4 * normal_load * kR).epsilon(1e-3));
     CHECK(pair.s.twisting_slip);
     CHECK(pair.tally.slip > 0.0);
     CHECK(std::abs(pair.residual()) <= 1e-6 * pair.work);
@@ -460,10 +462,10 @@ TEST_CASE("soft bond: a rigidly rotated pair keeps its loads and its damage, als
       pair.step(centre + rot * b0, spin, spin, centre + rot * a0);
     }
     REQUIRE(pair.bonded());
-    CHECK(pair.f.force.norm() == doctest::Approx(force).epsilon(1e-6));
-    CHECK(pair.f.moment.norm() == doctest::Approx(moment).epsilon(1e-6));
-    CHECK(pair.s.damage == doctest::Approx(damage).epsilon(1e-9));
-    CHECK(pair.tally.softening == doctest::Approx(softening).epsilon(1e-6));
+    CHECK(pair.f.force.norm() == sfrcdem::testing::approx(force).epsilon(1e-6));
+    CHECK(pair.f.moment.norm() == sfrcdem::testing::approx(moment).epsilon(1e-6));
+    CHECK(pair.s.damage == sfrcdem::testing::approx(damage).epsilon(1e-9));
+    CHECK(pair.tally.softening == sfrcdem::testing::approx(softening).epsilon(1e-6));
     CHECK(std::abs(pair.s.shear_force.dot(pair.g.normal)) < 1e-12 * (1.0 + pair.s.shear_force.norm()));
   }
 }

@@ -1,5 +1,7 @@
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -69,7 +71,7 @@ TEST_CASE("sphere union: two touching spheres, I_axial = 0.8 m r², I_transverse
     const Vec3 c(0.01, 0.02, -0.03);
     const std::vector<Sphere> s = {{c - r * axis, r}, {c + r * axis, r}};
     const MassProperties p = union_mass_properties(s, rho);
-    CHECK(p.mass == doctest::Approx(2 * m).epsilon(1e-3));
+    CHECK(p.mass == sfrcdem::testing::approx(2 * m).epsilon(1e-3));
     CHECK((p.centroid - c).norm() < 1e-6 * r);
     const Mat3 rot = q.toRotationMatrix();
     const Mat3 exact = rot * Vec3(0.8 * m * r * r, 2.8 * m * r * r, 2.8 * m * r * r).asDiagonal() * rot.transpose();
@@ -84,13 +86,13 @@ TEST_CASE("sphere union: two overlapping spheres against the exact lens geometry
   for (double s : {0.2, 0.5, 0.8}) {  // half the centre distance, in radii
     const AxialUnion exact = two_sphere_union(r, s);
     // Closed form of the volume: 2π(2r³/3 + r²s − s³/3).
-    CHECK(exact.volume == doctest::Approx(2 * std::numbers::pi * (2.0 / 3.0 + s - s * s * s / 3.0)).epsilon(1e-10));
+    CHECK(exact.volume == sfrcdem::testing::approx(2 * std::numbers::pi * (2.0 / 3.0 + s - s * s * s / 3.0)).epsilon(1e-10));
     const std::vector<Sphere> sp = {{Vec3(0, 0, -s), r}, {Vec3(0, 0, s), r}};
     const MassProperties p = union_mass_properties(sp, rho);
-    CHECK(p.volume == doctest::Approx(exact.volume).epsilon(1e-3));
-    CHECK(p.inertia(2, 2) == doctest::Approx(exact.axial).epsilon(0.01));
-    CHECK(p.inertia(0, 0) == doctest::Approx(exact.transverse).epsilon(0.01));
-    CHECK(p.inertia(1, 1) == doctest::Approx(exact.transverse).epsilon(0.01));
+    CHECK(p.volume == sfrcdem::testing::approx(exact.volume).epsilon(1e-3));
+    CHECK(p.inertia(2, 2) == sfrcdem::testing::approx(exact.axial).epsilon(0.01));
+    CHECK(p.inertia(0, 0) == sfrcdem::testing::approx(exact.transverse).epsilon(0.01));
+    CHECK(p.inertia(1, 1) == sfrcdem::testing::approx(exact.transverse).epsilon(0.01));
     CHECK(std::abs(p.inertia(0, 1)) < 1e-6 * exact.transverse);
     MESSAGE("s/r = " << s << ": volume error " << p.volume / exact.volume - 1 << ", axial " << p.inertia(2, 2) / exact.axial - 1
                      << ", transverse " << p.inertia(0, 0) / exact.transverse - 1);
@@ -118,7 +120,7 @@ TEST_CASE("sphere union: disjoint spheres equal the parallel-axis sum; far from 
     inertia += 0.4 * mi * p.radius * p.radius * Mat3::Identity() + mi * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
   }
   const MassProperties u = union_mass_properties(s, 1.0, 320);
-  CHECK(u.volume == doctest::Approx(m).epsilon(2e-3));
+  CHECK(u.volume == sfrcdem::testing::approx(m).epsilon(2e-3));
   CHECK((u.centroid - cm).norm() < 1e-3);
   CHECK(tensor_error(u.inertia, inertia) < 2e-3);
   // The same set moved far away gives the same inertia (coordinates are taken relative to the box).

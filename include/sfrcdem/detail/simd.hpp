@@ -1,6 +1,8 @@
 #pragma once
 // The one header that includes xsimd. Particle loops step through the padded columns of
 // core::ParticleStore in whole batches (the padding is a multiple of every batch width).
+#include <limits>
+
 #include <xsimd/xsimd.hpp>
 
 #include "sfrcdem/core/particle_store.hpp"
@@ -23,6 +25,10 @@ inline double reduce_max(const Batch& b) {
   double m = lanes[0];
   for (std::size_t k = 1; k < kBatchSize; ++k) m = lanes[k] > m || lanes[k] != lanes[k] ? lanes[k] : m;
   return m;  // NaN propagates, so a NaN velocity forces a rebuild and its finiteness check
+}
+/// `value`, or NaN if `probe` is not finite (a non-finite state must reach the checks).
+inline double with_nan_of(double value, double probe) {
+  return probe - probe == 0.0 ? value : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace sfrcdem::detail

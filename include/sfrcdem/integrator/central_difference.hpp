@@ -40,16 +40,17 @@ class CentralDifference {
   void pre_force(core::ParticleStore& p, double dt) {
     using detail::Batch;
     const Batch d(dt), zero(0.0);
-    Batch fastest(0.0);
+    Batch fastest(0.0), probe(0.0);
     for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
       const Batch vx = detail::load(&p.vx[i]), vy = detail::load(&p.vy[i]), vz = detail::load(&p.vz[i]);
-      detail::store(&p.x[i], detail::load(&p.x[i]) + d * vx);
-      detail::store(&p.y[i], detail::load(&p.y[i]) + d * vy);
-      detail::store(&p.z[i], detail::load(&p.z[i]) + d * vz);
+      const Batch x = detail::load(&p.x[i]) + d * vx, y = detail::load(&p.y[i]) + d * vy;
+      const Batch z = detail::load(&p.z[i]) + d * vz;
+      detail::store(&p.x[i], x), detail::store(&p.y[i], y), detail::store(&p.z[i], z);
       for (double* f : {&p.fx[i], &p.fy[i], &p.fz[i], &p.tx[i], &p.ty[i], &p.tz[i]}) detail::store(f, zero);
       fastest = detail::max(fastest, vx * vx + vy * vy + vz * vz);
+      probe += x + y + z;  // carries any NaN position to the result
     }
-    max_speed_squared_ = detail::reduce_max(fastest);
+    max_speed_squared_ = detail::with_nan_of(detail::reduce_max(fastest), detail::reduce_add(probe));
     if (p.clumps.size()) clump_motion::drift(p, dt);
   }
   static constexpr bool clears_forces = true;

@@ -61,7 +61,7 @@ class VelocityVerlet {
   static double kick_drift_clear(core::ParticleStore& p, double h, double dt) {
     using detail::Batch;
     const Batch hb(h), d(dt), zero(0.0);
-    Batch fastest(0.0);
+    Batch fastest(0.0), probe(0.0);
     for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
       const Batch im = detail::load(&p.inv_mass[i]), ii = detail::load(&p.inv_inertia[i]);
       const Batch vx = detail::load(&p.vx[i]) + hb * detail::load(&p.fx[i]) * im;
@@ -71,13 +71,14 @@ class VelocityVerlet {
       detail::store(&p.wx[i], detail::load(&p.wx[i]) + hb * detail::load(&p.tx[i]) * ii);
       detail::store(&p.wy[i], detail::load(&p.wy[i]) + hb * detail::load(&p.ty[i]) * ii);
       detail::store(&p.wz[i], detail::load(&p.wz[i]) + hb * detail::load(&p.tz[i]) * ii);
-      detail::store(&p.x[i], detail::load(&p.x[i]) + d * vx);
-      detail::store(&p.y[i], detail::load(&p.y[i]) + d * vy);
-      detail::store(&p.z[i], detail::load(&p.z[i]) + d * vz);
+      const Batch x = detail::load(&p.x[i]) + d * vx, y = detail::load(&p.y[i]) + d * vy;
+      const Batch z = detail::load(&p.z[i]) + d * vz;
+      detail::store(&p.x[i], x), detail::store(&p.y[i], y), detail::store(&p.z[i], z);
       for (double* f : {&p.fx[i], &p.fy[i], &p.fz[i], &p.tx[i], &p.ty[i], &p.tz[i]}) detail::store(f, zero);
       fastest = detail::max(fastest, vx * vx + vy * vy + vz * vz);
+      probe += x + y + z;  // carries any NaN position to the result
     }
-    return detail::reduce_max(fastest);
+    return detail::with_nan_of(detail::reduce_max(fastest), detail::reduce_add(probe));
   }
 
   static void drift(core::ParticleStore& p, double dt) {
