@@ -140,3 +140,21 @@ TEST_CASE("central difference with local damping: the ledger balances") {
   // Half-step velocities make the kinetic term O(dt) off its synchronized value.
   CHECK(std::abs(e.residual()) < 1e-3 * e_initial);
 }
+
+TEST_CASE("a point load that changes every step keeps the ledger closed (trapezoidal work)") {
+  core::ParticleStore store;
+  store.add_ball(ball({0, 0, 0}, 1e-3));
+  const double m = store.mass[0];
+  Simulation<LinearOnly, integrator::VelocityVerlet, boundary::PointLoads> sim(std::move(store), linear_table({}), {},
+                                                                               boundary::PointLoads{});
+  const double dt = 1e-4;
+  for (int s = 0; s < 1000; ++s) {
+    sim.boundary<0>().set(0, Vec3(m * 10.0 * sim.time(), 0, 0));  // a ramp, F = m·10·t
+    sim.step(dt);
+  }
+  const auto e = sim.energy();
+  CHECK(e.kinetic > 0);
+  // Velocity Verlet under a linear ramp: ΔKE = trapezoidal work + dt²/(8m)(F_end² − F_0²).
+  const double f_end = m * 10.0 * (sim.time() - dt);
+  CHECK(std::abs(e.residual() + dt * dt / (8 * m) * f_end * f_end) < 1e-12 * e.kinetic);
+}

@@ -1,7 +1,8 @@
 #pragma once
 // Applied forces (and moments) on chosen particles, constant or set between steps (a tip load
-// on a cantilever, a pull on a fibre end). Work is booked as body work, F·v^{n+½}·dt, which is
-// exact for a force held over the step (Δx = dt·v^{n+½} in both integrators).
+// on a cantilever, a pull on a fibre end). Work is booked as body work with the trapezoidal
+// force of the step, ½(Fⁿ + Fⁿ⁺¹)·v^{n+½}·dt (MODEL.md §5; Δx = dt·v^{n+½} in both
+// integrators), so a load that changes between steps keeps the ledger closed.
 #include <cstdint>
 #include <vector>
 
@@ -24,7 +25,8 @@ class PointLoads {
         l.force = force, l.moment = moment;
         return;
       }
-    loads_.push_back({i, force, moment});
+    // A new load starts from zero: its first step books half of it.
+    loads_.push_back({i, force, moment, Vec3::Zero(), Vec3::Zero()});
   }
   void clear() { loads_.clear(); }
 
@@ -33,11 +35,14 @@ class PointLoads {
       if (l.particle >= p.size()) throw InputError("point_load: no particle " + std::to_string(l.particle));
       p.add_force(l.particle, l.force);
       p.add_torque(l.particle, l.moment);
-      work_ += (l.force.dot(p.velocity(l.particle)) + l.moment.dot(p.angular_velocity(l.particle))) * dt;
+      const Vec3 f = 0.5 * (l.force + l.previous_force), m = 0.5 * (l.moment + l.previous_moment);
+      work_ += (f.dot(p.velocity(l.particle)) + m.dot(p.angular_velocity(l.particle))) * dt;
     }
+    for (Load& l : loads_) l.previous_force = l.force, l.previous_moment = l.moment;
   }
   void prime(core::ParticleStore& p, double /*dt*/) {
     const double saved = work_;
+    for (Load& l : loads_) l.previous_force = l.force, l.previous_moment = l.moment;
     apply(p, 0.0, 0.0);
     work_ = saved;
   }
@@ -51,6 +56,7 @@ class PointLoads {
   struct Load {
     std::uint32_t particle;
     Vec3 force, moment;
+    Vec3 previous_force, previous_moment;  ///< as applied on the last step
   };
   std::vector<Load> loads_;
   double work_ = 0.0;
