@@ -17,3 +17,7 @@
 #include "sfrcdem/observe/energy_ledger.hpp"
 #include "sfrcdem/simulation.hpp"
 #include "sfrcdem/shpb/shpb.hpp"
+#include "sfrcdem/boundary/bar_interface.hpp"
+#include "sfrcdem/shpb/split_hopkinson_bar.hpp"
+#include "sfrcdem/io/checkpoint.hpp"
+#include "sfrcdem/io/group_table_json.hpp"

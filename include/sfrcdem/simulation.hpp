@@ -90,8 +90,12 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   SimulationOptions& options() { return options_; }
   template <std::size_t I>
   auto& boundary() { return std::get<I>(boundaries_); }
+  template <std::size_t I>
+  const auto& boundary() const { return std::get<I>(boundaries_); }
   template <class B>
   B& boundary() { return std::get<B>(boundaries_); }
+  template <class B>
+  const B& boundary() const { return std::get<B>(boundaries_); }
   template <class L>
   const core::ContactList<L>& contacts() const { return std::get<core::law_index<L, Laws...>()>(contacts_); }
   template <class L>

@@ -1,0 +1,336 @@
+#pragma once
+// A rigid platen driven by the end of a 1-D FD bar (shpb/bar.hpp): the coupling wall between
+// an SHPB bar and the DEM specimen (VALIDATION.md §3.7; docs/shpb.md §6, §8).
+//
+// Geometry: an infinite plane through `face_point + axis·u_end(t)`, u_end the bar end's
+// displacement, with `axis` the bar line's +x direction in particle coordinates. Its inward
+// normal (towards the particles) is +axis on a bar's right end (the incident bar: the specimen
+// lies beyond it) and −axis on a left end (the transmitted bar). The specimen must lie within
+// the bar's section; the plane does not end at the bar's rim.
+//
+// One coupled step (the ordering SplitHopkinsonBar uses; the bar steps first):
+//   1. the bar steps t^n → t^{n+1} under the platen force F^n it was given (ForceMode::sampled
+//      when one bar step = one DEM step);
+//   2. the Simulation steps: particles drift to x^{n+1}; apply() moves the platen to
+//      u_end^{n+1} with the velocity Δu/Δt = v_end^{n+1/2}, loads its contacts and sums the
+//      force of the particles on it, F^{n+1};
+//   3. apply() hands F^{n+1}·axis (along the bar's +x) to the bar end: bar.set_force(end, ·).
+// With one bar step per DEM step this is one leapfrog for bars + particles together: the
+// massless platen rides on the end node, so the end node takes the contact force itself.
+// A bar that was not stepped by exactly the DEM step before apply() is an error (the platen
+// would stand still or jump).
+//
+// Energy. work() is the work of the platen on the particles, −½(Fⁿ + Fⁿ⁺¹)·Δx (trapezoidal,
+// like boundary::Wall, which is what the integrators' work identity needs for the DEM ledger,
+// docs/energy.md). The bar books on the end node ½F^m(Δu^{m−1/2} + Δu^{m+1/2}) per step
+// (Bar::end_work). Summing both by parts, with one bar step per DEM step and sampled forces:
+//     work() + bar_end_work() + pending_bar_work() = 0      (to round-off)
+// where pending_bar_work() = ½F^{now}·Δu^{last} is the half of the current force's work the
+// bar books on its next step. So nothing is created or lost across the platen; the tests
+// check this identity. With sub-cycled bars (held forces) it holds only to O(Δt_macro).
+//
+// Priming (first Simulation step): the initial contact forces are computed with the platen at
+// the bar end's current position and zero increments. They are handed to the bar, but the bar
+// has already taken its step for this DEM step, so start the DEM while the bar end is at rest
+// and the contacts unloaded (SplitHopkinsonBar starts it two steps before the incident front
+// reaches the end node), or the first step of the bar misses the priming force.
+//
+// Contacts as in boundary::Wall: candidates are the balls within the skin of the plane,
+// refreshed when the simulation rebuilds its neighbour list or the platen has moved more than
+// half the skin since; each keeps its law state while it stays a candidate.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sfrcdem/boundary/wall_shapes.hpp"
+#include "sfrcdem/concepts.hpp"
+#include "sfrcdem/contact/contact_geometry.hpp"
+#include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/particle_store.hpp"
+#include "sfrcdem/shpb/bar.hpp"
+
+namespace sfrcdem::boundary {
+
+template <ContactLaw Law>
+class BarInterface {
+ public:
+  using Params = typename Law::Params;
+  using ContactLawType = Law;
+  static constexpr bool is_body_force = false;
+
+  explicit BarInterface(Params params, std::string name = "platen") : params_(params), name_(std::move(name)) {
+    params_.validate(name_ + "." + std::string(Law::name) + ".");
+  }
+
+  // ---- coupling -----------------------------------------------------------------------
+  /// Couples the platen to `end` of `bar` (which must outlive the coupling). `face_point` [m]
+  /// is where the end face is, in particle coordinates, when the bar end's displacement is
+  /// zero; `axis` is the bar's +x direction in particle coordinates. `mode`: sampled when the
+  /// bar takes one step per DEM step, held when it sub-cycles (docs/shpb.md §2.3).
+  void attach(shpb::Bar& bar, shpb::End end, const Vec3& face_point, const Vec3& axis,
+              shpb::ForceMode mode = shpb::ForceMode::sampled) {
+    for (int k = 0; k < 3; ++k) {
+      require_finite(name_ + ".face_point", face_point[k]);
+      require_finite(name_ + ".axis", axis[k]);
+    }
+    require(axis.norm() > 0, name_ + ".axis", "a non-zero vector", axis.norm());
+    bar_ = &bar;
+    end_ = end;
+    mode_ = mode;
+    axis_ = axis.normalized();
+    face_point_ = face_point;
+    offset_ = bar.end_displacement(end);
+    plane_.normal = end == shpb::End::right ? axis_ : (-axis_).eval();
+    plane_.point = face_point_ + axis_ * offset_;
+    bar_time_ = bar.time();
+    bar_work_at_attach_ = bar.end_work(end);
+    bar_work_ = 0.0;
+    attached_ = configured_ = true;
+    // Whatever force the end had is replaced by the platen's (none yet).
+    bar.set_force(end, axial_force(), mode_);
+  }
+
+  /// Ends the coupling: the bar end becomes free (a held force is released the way
+  /// Bar::set_free blends it) and the platen stays where it is, at rest, as a fixed wall.
+  void detach() {
+    if (!attached_) return;
+    bar_work_ = bar_->end_work(end_) - bar_work_at_attach_;
+    bar_->set_free(end_);
+    bar_ = nullptr;
+    attached_ = false;
+  }
+
+  bool attached() const { return attached_; }
+  const std::string& name() const { return name_; }
+  const Params& params() const { return params_; }
+  const Plane& plane() const { return plane_; }
+  const Vec3& axis() const { return axis_; }
+  shpb::End end() const { return end_; }
+
+  // ---- what it reports ------------------------------------------------------------------
+  /// Force of the particles on the platen at the last step [N].
+  const Vec3& force() const { return force_; }
+  /// Its component along the bar's +x: what the bar end node receives [N].
+  double axial_force() const { return force_.dot(axis_); }
+  /// Compressive force on the specimen [N], > 0 when the platen pushes the particles.
+  double compressive_force() const { return -force_.dot(plane_.normal); }
+  /// Platen velocity along the bar's +x over the last step, Δu/Δt [m/s] (= v_end^{n+1/2}).
+  double axial_velocity() const { return velocity_; }
+  /// Displacement of the platen along the bar's +x since u_end = 0 [m].
+  double axial_displacement() const { return offset_; }
+  /// Work of the platen on the particles [J] (trapezoidal; header comment).
+  double work() const { return work_; }
+  /// Work done on the bar through this end since attach() [J].
+  double bar_end_work() const { return attached_ ? bar_->end_work(end_) - bar_work_at_attach_ : bar_work_; }
+  /// ½F^{now}·Δu^{last} [J]: the part of the current force's work the bar books on its next
+  /// step (work() + bar_end_work() + pending_bar_work() = 0; header comment).
+  double pending_bar_work() const { return attached_ ? 0.5 * axial_force() * last_step_ : 0.0; }
+  const contact::EnergyTally& tally() const { return tally_; }
+  double strain_energy() const {
+    double e = 0.0;
+    for (std::size_t k = 0; k < states_.size(); ++k)
+      if (active_[k]) e += Law::strain_energy(params_, states_[k]);
+    return e;
+  }
+  std::size_t contact_count() const {
+    return static_cast<std::size_t>(std::count(active_.begin(), active_.end(), 1));
+  }
+  /// Σ translational stiffness of the active contacts at the last step [N/m]: the extra
+  /// stiffness on the bar's end node (Bar::stable_time_step_with_end_stiffness).
+  double contact_stiffness() const { return stiffness_sum_; }
+
+  /// Translational stiffness [N/m] a fresh contact of ball i with this platen would have (the
+  /// law's own initialisation at zero gap; a wall contact's stiffness does not depend on the
+  /// direction): SplitHopkinsonBar sums it over the face balls to size the bar cells before
+  /// any contact exists.
+  double fresh_contact_stiffness(const core::ParticleStore& p, std::size_t i) const {
+    contact::ContactGeometry g;
+    g.normal = -plane_.normal;
+    g.gap = 0.0;
+    g.point = p.position(i) + p.radius[i] * g.normal;
+    g.radius1 = p.radius[i];
+    g.radius2 = contact::kWallRadius;
+    g.effective_mass = p.inertial_mass(i);
+    typename Law::State s;
+    Law::initialize(params_, g, s);
+    return Law::stiffness(params_, s).translational;
+  }
+
+  // ---- Boundary policy ------------------------------------------------------------------
+  void on_neighbor_rebuild(const core::ParticleStore& p, double skin) { rebuild_candidates(p, skin); }
+
+  /// Initial contact forces before the first step: platen at the bar end, zero increments;
+  /// onset bookings are not energy flows (as boundary::Wall::prime).
+  void prime(core::ParticleStore& p, double dt) {
+    const contact::EnergyTally kept = tally_;
+    priming_ = true;
+    increment_scale_ = 0.0;
+    apply(p, 0.0, dt);
+    increment_scale_ = 1.0;
+    priming_ = false;
+    tally_ = kept;
+    // The bar has already taken the step of this DEM step (bar first): the particles' initial
+    // state belongs to the bar clock one step back.
+    if (attached_) bar_time_ = bar_->time() - dt;
+  }
+
+  void apply(core::ParticleStore& p, double /*t*/, double dt) {
+    if (!configured_)
+      throw SimulationError(name_ + ": attach() the platen to a bar end before stepping the simulation");
+    double step = 0.0;
+    if (attached_) {
+      const double bar_time = bar_->time();
+      if (!priming_) {
+        const double advanced = bar_time - bar_time_;
+        if (std::abs(advanced - dt) > 1e-6 * dt + 1e-12 * std::abs(bar_time))
+          throw SimulationError(name_ + ": the bar '" + bar_->name() + "' advanced " +
+                                sfrcdem::detail::format_value(advanced) + " s since the last DEM step of " +
+                                sfrcdem::detail::format_value(dt) +
+                                " s; step the bar by the DEM step before each Simulation::step");
+      }
+      bar_time_ = bar_time;
+      const double u = bar_->end_displacement(end_);
+      step = priming_ ? 0.0 : u - offset_;
+      offset_ = u;
+      plane_.point = face_point_ + axis_ * offset_;
+    }
+    // A detached platen stands still (step = 0): a fixed wall where the bar end last was.
+    velocity_ = dt > 0 ? step / dt : 0.0;
+    last_step_ = step;
+    moved_since_build_ += std::abs(step);
+    if (built_for_ != p.size() || moved_since_build_ > 0.5 * skin_) rebuild_candidates(p, skin_);
+
+    const Vec3 v_platen = axis_ * velocity_;
+    const double h = increment_scale_ * dt;
+    Vec3 total = Vec3::Zero();
+    stiffness_sum_ = 0.0;
+    for (std::size_t k = 0; k < candidates_.size(); ++k) {
+      const std::uint32_t i = candidates_[k];
+      const Vec3 c = p.position(i);
+      const double r = p.radius[i];
+      const WallPoint w = plane_.contact(c, r);
+      contact::ContactGeometry g;
+      g.normal = w.normal;
+      g.gap = w.gap;
+      g.point = c + (r + 0.5 * w.gap) * w.normal;
+      const Vec3 omega = p.angular_velocity(i);
+      const Vec3 v_ball = p.velocity(i) + omega.cross(g.point - c);
+      g.displacement_increment = (v_platen - v_ball) * h;
+      g.rotation_increment = -omega * h;
+      g.twist_angle = 0.5 * h * omega.dot(w.normal);
+      g.radius1 = r;
+      g.radius2 = contact::kWallRadius;
+      g.effective_mass = p.inertial_mass(i);
+      if (!active_[k]) {
+        if (!touching(g)) continue;
+        Law::initialize(params_, g, states_[k]);
+        active_[k] = 1;
+      } else if (!Law::keeps_contact(params_, g, states_[k])) {
+        if constexpr (requires { Law::release(params_, g, states_[k], tally_); })
+          Law::release(params_, g, states_[k], tally_);
+        active_[k] = 0;
+        continue;
+      }
+      const contact::ContactForce f = Law::force(params_, g, states_[k], dt, tally_);
+      // f acts on the platen (piece 2); the ball (piece 1) receives the opposite.
+      p.add_force(i, -f.force);
+      p.add_torque(i, -f.moment - (g.point - c).cross(f.force));
+      total += f.force;
+      stiffness_sum_ += Law::stiffness(params_, states_[k]).translational;
+    }
+    work_ -= 0.5 * (force_ + total).dot(axis_ * step);
+    force_ = total;
+    if (attached_) bar_->set_force(end_, axial_force(), mode_);
+  }
+
+  /// This platen's contact stiffness in the per-particle sums of the time-step estimate.
+  void add_stiffness(const core::ParticleStore& p, std::vector<double>& k_translation,
+                     std::vector<double>& k_rotation) const {
+    for (std::size_t k = 0; k < candidates_.size(); ++k) {
+      if (!active_[k]) continue;
+      const std::uint32_t i = candidates_[k];
+      const contact::ContactStiffness s = Law::stiffness(params_, states_[k]);
+      k_translation[i] += s.translational;
+      k_rotation[i] += s.rotational + s.shear * p.radius[i] * p.radius[i];
+    }
+  }
+
+  /// A checkpoint of the Simulation alone would resume with the bars missing: refuse, loudly,
+  /// rather than let Simulation::save skip this boundary silently.
+  template <class Writer>
+  void save(Writer&) const {
+    throw SimulationError(name_ + ": a simulation coupled to SHPB bars cannot be checkpointed (the bars are not part "
+                          "of the checkpoint)");
+  }
+  template <class Reader>
+  void load(Reader&) {
+    throw SimulationError(name_ + ": a simulation coupled to SHPB bars cannot be resumed from a checkpoint");
+  }
+
+  std::size_t bytes() const {
+    return candidates_.capacity() * sizeof(std::uint32_t) + states_.capacity() * sizeof(typename Law::State) +
+           active_.capacity();
+  }
+
+ private:
+  bool touching(const contact::ContactGeometry& g) const {
+    if constexpr (requires { params_.reference_gap; }) return g.gap - params_.reference_gap <= 0.0;
+    else return g.gap <= 0.0;
+  }
+
+  void rebuild_candidates(const core::ParticleStore& p, double skin) {
+    skin_ = skin;
+    moved_since_build_ = 0.0;
+    built_for_ = p.size();
+    double reach = skin;
+    if constexpr (requires { params_.reference_gap; }) reach += std::max(0.0, params_.reference_gap);
+    std::vector<std::uint32_t> next;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (plane_.contact(p.position(i), p.radius[i]).gap < reach) next.push_back(static_cast<std::uint32_t>(i));
+    // Carry the history of live contacts over (both lists are sorted by particle index).
+    std::vector<typename Law::State> next_states(next.size());
+    std::vector<std::uint8_t> next_active(next.size(), 0);
+    std::size_t old = 0;
+    for (std::size_t k = 0; k < next.size(); ++k) {
+      while (old < candidates_.size() && candidates_[old] < next[k]) ++old;
+      if (old < candidates_.size() && candidates_[old] == next[k] && active_[old]) {
+        next_states[k] = states_[old];
+        next_active[k] = 1;
+      }
+    }
+    candidates_.swap(next);
+    states_.swap(next_states);
+    active_.swap(next_active);
+  }
+
+  Params params_;
+  std::string name_;
+  shpb::Bar* bar_ = nullptr;
+  shpb::End end_ = shpb::End::right;
+  shpb::ForceMode mode_ = shpb::ForceMode::sampled;
+  Vec3 axis_ = Vec3::UnitX();
+  Vec3 face_point_ = Vec3::Zero();
+  Plane plane_;
+  bool attached_ = false, configured_ = false, priming_ = false;
+  double offset_ = 0.0;      // u_end the platen is at [m]
+  double velocity_ = 0.0;    // along axis [m/s]
+  double last_step_ = 0.0;   // Δu of the last step [m]
+  double bar_time_ = 0.0;    // bar clock at the last apply [s]
+  double bar_work_at_attach_ = 0.0, bar_work_ = 0.0;
+  Vec3 force_ = Vec3::Zero();
+  double work_ = 0.0;
+  double skin_ = 0.0;
+  double moved_since_build_ = 0.0;
+  double stiffness_sum_ = 0.0;
+  double increment_scale_ = 1.0;
+  std::size_t built_for_ = static_cast<std::size_t>(-1);
+  contact::EnergyTally tally_;
+  std::vector<std::uint32_t> candidates_;
+  std::vector<typename Law::State> states_;
+  std::vector<std::uint8_t> active_;
+};
+
+}  // namespace sfrcdem::boundary
