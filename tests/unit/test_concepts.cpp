@@ -1,6 +1,8 @@
 // Every policy satisfies its concept, and a broken one does not.
 #include <doctest/doctest.h>
 
+#include <set>
+
 #include <sfrcdem/sfrcdem.hpp>
 
 using namespace sfrcdem;
@@ -40,3 +42,23 @@ static_assert(!Integrator<IntegratorWithoutPostForce, Store>);
 static_assert(!Boundary<BoundaryWithoutWork, Store>);
 
 TEST_CASE("policy concepts are checked at compile time") { CHECK(true); }
+
+TEST_CASE("particle columns are aligned for SIMD and do not share a page offset") {
+  core::ParticleStore store;
+  for (int i = 0; i < 30000; ++i) {
+    core::BallSpec b;
+    b.position = Vec3(i, 0, 0);
+    b.radius = 0.1;
+    b.density = 1000;
+    store.add_ball(b);
+  }
+  const core::Column* columns[] = {&store.x, &store.y, &store.z, &store.vx, &store.vy, &store.vz,
+                                   &store.fx, &store.fy, &store.fz, &store.inv_mass};
+  std::set<std::uintptr_t> offsets;
+  for (const core::Column* c : columns) {
+    const auto address = reinterpret_cast<std::uintptr_t>(c->data());
+    CHECK(address % 64 == 0);
+    offsets.insert(address % 4096);
+  }
+  CHECK(offsets.size() >= 8);  // the skew spreads the columns over the L1 sets
+}
