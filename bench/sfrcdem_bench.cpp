@@ -6,8 +6,8 @@
 //
 // Workloads are entries of a table (name → default step count, run function); add one by
 // writing a run function that fills a Report and listing it in workloads(). Implemented:
-//   granular_settle  (W1)
-// bonded_compression (W2) is still to be added.
+//   granular_settle     (W1)
+//   bonded_compression  (W2)
 //
 // Each run prints a human-readable summary and writes the same figures to FILE as JSON
 // (written to FILE.tmp first, then renamed, so a reader never sees half a file).
@@ -15,6 +15,7 @@
 #include <sfrcdem/boundary/gravity.hpp>
 #include <sfrcdem/boundary/wall.hpp>
 #include <sfrcdem/contact/linear.hpp>
+#include <sfrcdem/contact/linear_parallel_bond.hpp>
 #include <sfrcdem/core/group_table.hpp>
 #include <sfrcdem/core/particle_store.hpp>
 #include <sfrcdem/detail/simd.hpp>
@@ -662,6 +663,141 @@ Report run(const Options& o) {
 
 }  // namespace w1
 
+// ---- W2: bonded compression --------------------------------------------------------------------
+namespace w2 {
+
+using sfrcdem::contact::Linear;
+using sfrcdem::contact::LinearParallelBond;
+using Platen = sfrcdem::boundary::PlaneWall<Linear>;
+using Integ = sfrcdem::integrator::VelocityVerlet;
+using Laws = sfrcdem::ContactLaws<Linear, LinearParallelBond>;
+using Sim = sfrcdem::Simulation<Laws, Integ, Platen, Platen>;
+
+constexpr double kRadius = 0.5e-3;        // R [m]
+constexpr double kDensity = 2500.0;       // ρ [kg/m³]
+constexpr double kSpacing = 1.0e-3;       // s = 2R [m], touching
+constexpr double kKn = 5e5;               // bond (and contact) normal stiffness [N/m]
+constexpr double kKs = 1.5e5;             // bond (and contact) shear stiffness [N/m]
+constexpr double kBondForce = 0.25;       // normal and shear bond strength [N]
+constexpr double kFriction = 0.5;
+constexpr double kPlatenSpeed = 0.05;     // each platen, towards the other [m/s]
+constexpr double kDt = 1e-7;              // [s]
+constexpr double kDefaultSkin = 0.05e-3;  // [m]
+
+struct Lattice {
+  std::size_t nx, ny, nz;
+  bool peer;
+};
+Lattice lattice_for(std::size_t n) {
+  if (n == 20000) return {20, 20, 50, true};
+  if (n == 100000) return {40, 50, 50, true};
+  const std::size_t nx = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(std::cbrt(n / 2.5))));
+  return {nx, nx, (n + nx * nx - 1) / (nx * nx), false};
+}
+std::size_t default_steps(std::size_t n) { return n == 100000 ? 1000 : 2000; }
+
+/// The peers' bond in sfrcdem terms: a linear parallel bond with k̄n·A = kn, k̄s·A = ks and the
+/// strengths as stresses over the bond area (σc = c = 0.25 N / A, φ = 0). The moment
+/// stiffnesses then follow from the bond section (k̄n·I = 0.031 N·m/rad, k̄s·J = 0.019), not the
+/// peers' 0.075 N·m/rad: the parallel bond ties them to the cross-section (bench/RESULTS.md).
+/// Its linear part and unbonded contacts: kn, ks, friction 0.5, no damping.
+sfrcdem::contact::LinearParallelBondParams bond_params() {
+  const double area = std::numbers::pi * kRadius * kRadius;
+  sfrcdem::contact::LinearParallelBondParams p;
+  p.normal_stiffness = kKn;
+  p.shear_stiffness = kKs;
+  p.friction = kFriction;
+  p.bond_normal_stiffness = kKn / area;
+  p.bond_shear_stiffness = kKs / area;
+  p.bond_tensile_strength = kBondForce / area;
+  p.bond_cohesion = kBondForce / area;
+  return p;
+}
+sfrcdem::contact::LinearParams contact_params() {
+  sfrcdem::contact::LinearParams p;
+  p.normal_stiffness = kKn;
+  p.shear_stiffness = kKs;
+  p.friction = kFriction;
+  return p;
+}
+
+Report run(const Options& o) {
+  const std::size_t steps = o.steps.value_or(default_steps(o.n));
+  const double skin = o.skin.value_or(kDefaultSkin);
+  const Lattice lat = lattice_for(o.n);
+  const double lz = lat.nz * kSpacing;
+
+  const auto setup_start = Clock::now();
+  sfrcdem::core::ParticleStore store;
+  store.reserve(o.n);
+  sfrcdem::core::BallSpec b;
+  b.radius = kRadius;
+  b.density = kDensity;
+  for (std::size_t k = 0; k < lat.nz && store.size() < o.n; ++k)
+    for (std::size_t j = 0; j < lat.ny && store.size() < o.n; ++j)
+      for (std::size_t i = 0; i < lat.nx && store.size() < o.n; ++i) {
+        b.position = Vec3((i + 0.5) * kSpacing, (j + 0.5) * kSpacing, (k + 0.5) * kSpacing);
+        store.add_ball(b);
+      }
+  sfrcdem::core::GroupTable<Linear, LinearParallelBond> groups({"ball"});
+  groups.set_unbonded<Linear>(0, 0, contact_params());
+  groups.set_bonded<LinearParallelBond>(0, 0, bond_params());
+  using sfrcdem::boundary::Plane;
+  Sim sim(std::move(store), std::move(groups), Integ{}, Platen(Plane{Vec3::Zero(), Vec3::UnitZ()}, contact_params(), "bottom"),
+          Platen(Plane{Vec3(0, 0, lz), -Vec3::UnitZ()}, contact_params(), "top"));
+  sim.options().skin = skin;
+  const std::size_t bonds = sim.install_bonds(1e-9 * kSpacing);  // every lattice neighbour pair
+  sim.template boundary<0>().set_velocity(Vec3(0, 0, kPlatenSpeed));
+  sim.template boundary<1>().set_velocity(Vec3(0, 0, -kPlatenSpeed));
+  sim.check_time_step(kDt);
+  const double setup_s = seconds_between(setup_start, Clock::now());
+
+  for (std::size_t s = 0; s < o.warmup; ++s) sim.step(kDt);
+  const auto t0 = Clock::now();
+  for (std::size_t s = 0; s < steps; ++s) sim.step(kDt);
+  const double loop_s = seconds_between(t0, Clock::now());
+
+  const std::size_t peak_rss = proc_status_bytes("VmHWM");
+  Report r;
+  r.add("workload", "bonded_compression");
+  r.add("n", o.n);
+  r.add("steps", steps);
+  r.add("warmup_steps", o.warmup);
+  r.add("threads", o.threads);
+  r.add("threads_used", std::size_t{1});
+  r.add("particle_steps_per_s", static_cast<double>(o.n) * static_cast<double>(steps) / loop_s, "particle-steps/s");
+  r.add("loop_s", loop_s, "s");
+  r.add("setup_s", setup_s, "s");
+  r.add("peak_rss_bytes", peak_rss, "B");
+  r.add("peak_rss_bytes_per_particle", static_cast<double>(peak_rss) / o.n, "B");
+  r.add("bytes", sim.bytes(), "B");
+  r.add("bytes_per_particle", static_cast<double>(sim.bytes()) / o.n, "B");
+  r.add("final_kinetic_energy_j", sim.energy().kinetic, "J");
+  r.add("bonds_installed", bonds);
+  r.add("intact_bonds", sim.bond_count());
+  r.add("cracks", sim.cracks().size());
+  r.add("contacts_at_end", sim.contact_count());
+  r.add("bottom_platen_force_n", sim.template boundary<0>().force().z(), "N");
+  r.add("top_platen_force_n", sim.template boundary<1>().force().z(), "N");
+  r.add("neighbor_rebuilds_total", sim.neighbors().builds());
+  Report cfg;
+  cfg.add("lattice", std::to_string(lat.nx) + "x" + std::to_string(lat.ny) + "x" + std::to_string(lat.nz));
+  cfg.add("lattice_from_peers", lat.peer);
+  cfg.add("radius_m", kRadius);
+  cfg.add("spacing_m", kSpacing);
+  cfg.add("bond_normal_stiffness_n_m", kKn);
+  cfg.add("bond_shear_stiffness_n_m", kKs);
+  cfg.add("bond_strength_n", kBondForce);
+  cfg.add("platen_speed_m_s", kPlatenSpeed);
+  cfg.add("time_step_s", kDt);
+  cfg.add("skin_m", skin);
+  r.add("config", cfg);
+  r.add("build", build_info());
+  return r;
+}
+
+}  // namespace w2
+
 // ---- workload table -------------------------------------------------------------------------
 
 struct Workload {
@@ -673,7 +809,7 @@ struct Workload {
 const std::map<std::string, Workload>& workloads() {
   static const std::map<std::string, Workload> table = {
       {"granular_settle", {"W1", &w1::default_steps, &w1::run}},
-      // {"bonded_compression", {"W2", ..., ...}},  (to be added)
+      {"bonded_compression", {"W2", &w2::default_steps, &w2::run}},
   };
   return table;
 }

@@ -22,7 +22,12 @@ inline Vec3 rotate_into_plane(const Vec3& v, const Vec3& n_old, const Vec3& n_ne
     r = r * c + k.cross(r) * s + k * (k.dot(r) * (1.0 - c));
   }
   if (twist_angle != 0.0) {
-    const double ct = std::cos(twist_angle), st = std::sin(twist_angle);
+    // Per-step twists are tiny (~1e-4 rad): the series is exact to round-off below 1e-3 rad
+    // (next terms φ⁴/24, φ⁵/120) and saves a sin/cos per contact and stored vector.
+    const double t2 = twist_angle * twist_angle;
+    const bool small = std::abs(twist_angle) < 1e-3;
+    const double ct = small ? 1.0 - 0.5 * t2 : std::cos(twist_angle);
+    const double st = small ? twist_angle * (1.0 - t2 / 6.0) : std::sin(twist_angle);
     r = r * ct + n_new.cross(r) * st + n_new * (n_new.dot(r) * (1.0 - ct));
   }
   return r - n_new * n_new.dot(r);
