@@ -1,0 +1,143 @@
+// build_specimen — build a four-phase SFRC specimen (matrix balls, polyhedral aggregate clumps,
+// steel fibres, ITZ bonds) by the study's seven steps, and store it for the lab tests.
+//
+//   build_specimen [config.json] [--out DIR] [--threads N] [--quiet] [--print-default-config]
+// The config is a specimen spec (include/sfrcdem/specimen/specimen_spec.hpp, docs/specimen.md);
+// keys it leaves out take the embedded default's values. Writes into DIR (default
+// out/build_specimen):
+//   results.json    the specimen report, volume fractions as {"target", "achieved"}, the config
+//                   it ran with and the sfrcdem version
+//   specimen.json   the saved specimen's metadata, with specimen.bin its binary state
+//                   (specimen::load_specimen reads them back bit for bit)
+//   specimen.vtu    the particles for ParaView (radius, phase, body, fiber)
+// The embedded default is a small SFRC1 cylinder (1 % fibres), 20 mm × 40 mm, that builds in well
+// under a minute on one core; examples/configs/specimen_study_37x75.json is the study's specimen.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include <sfrcdem/io/atomic_file.hpp>
+#include <sfrcdem/io/json_params.hpp>
+#include <sfrcdem/specimen/builder.hpp>
+#include <sfrcdem/version.hpp>
+
+using namespace sfrcdem;
+using io::Json;
+
+namespace {
+
+const char* kDefaultConfig = R"({
+  "description": "small SFRC1 cylinder (1 % straight fibres), 20 mm x 40 mm",
+  "seed": 2024,
+  "domain": {"shape": "cylinder", "diameter": 0.020, "height": 0.040},
+  "aggregate": {
+    "volume_fraction": 0.30,
+    "sieve_curve": [[0.004, 0.0], [0.0055, 45.0], [0.008, 100.0]],
+    "density": 2700.0,
+    "min_gap": 0.0001
+  },
+  "fiber": {
+    "volume_fraction": 0.01,
+    "ball_radius": 0.0005,
+    "balls_per_fiber": 12,
+    "shape": "straight",
+    "orientation": "isotropic",
+    "density": 7800.0
+  },
+  "matrix": {
+    "min_radius": 0.00045,
+    "max_radius": 0.00072,
+    "target_porosity": 0.46,
+    "density": 3000.0
+  },
+  "equilibration": {
+    "unbalanced_force_ratio": 1e-4
+  },
+  "grouping": {
+    "bond_gap_ratio": 0.05
+  }
+})";
+
+struct Options {
+  std::string config_path, out_dir = "out/build_specimen";
+  int threads = 1;
+  bool quiet = false, print_default = false;
+};
+
+Options parse_arguments(int argc, char** argv) {
+  Options o;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto value = [&]() -> std::string {
+      if (a + 1 >= argc) throw InputError(arg + " needs a value");
+      return argv[++a];
+    };
+    if (arg == "--out") o.out_dir = value();
+    else if (arg == "--threads") o.threads = std::stoi(value());
+    else if (arg == "--quiet") o.quiet = true;
+    else if (arg == "--print-default-config") o.print_default = true;
+    else if (!arg.empty() && arg[0] == '-') throw InputError("unknown option " + arg);
+    else o.config_path = arg;
+  }
+  if (o.threads < 1) throw InputError("--threads must be >= 1");
+  return o;
+}
+
+/// The embedded default with the user's config merged over it (RFC 7386); the spec reader then
+/// rejects unknown keys at every level, so a typo in the config is an error, not a default.
+Json read_config(const std::string& path) {
+  Json config = Json::parse(kDefaultConfig);
+  if (path.empty()) return config;
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot open config " + path);
+  Json user;
+  try {
+    user = Json::parse(in);
+  } catch (const Json::parse_error& e) {
+    throw InputError("config " + path + " is not valid JSON: " + e.what());
+  }
+  if (!user.is_object()) throw InputError("config " + path + " must be a JSON object");
+  config.merge_patch(user);
+  return config;
+}
+
+int run(const Options& opt) {
+  const Json config = read_config(opt.config_path);
+  const specimen::SpecimenSpec spec = specimen::spec_from_json(config);
+  specimen::BuildOptions build;
+  build.progress = !opt.quiet;
+  const specimen::Specimen s = specimen::build_specimen(spec, build);
+
+  const std::filesystem::path out(opt.out_dir);
+  specimen::save_specimen(s, out / "specimen.json");
+  specimen::write_vtu(s, out / "specimen.vtu");
+  Json results = specimen::to_json(s.report);
+  results["sfrcdem_version"] = version_string;
+  results["threads_used"] = 1;  // the engine and the builder run on one thread in this version
+  results["config"] = specimen::to_json(spec);
+  results["files"] = {{"specimen", "specimen.json"}, {"state", "specimen.bin"}, {"vtk", "specimen.vtu"}};
+  io::write_file_atomically(out / "results.json", results.dump(2) + "\n");
+  if (!opt.quiet) {
+    std::fprintf(stderr, "%s", specimen::summary(s.report).c_str());
+    std::fprintf(stderr, "wrote %s/results.json, specimen.json, specimen.bin, specimen.vtu\n", opt.out_dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Options opt = parse_arguments(argc, argv);
+    if (opt.print_default) {
+      std::cout << Json::parse(kDefaultConfig).dump(2) << "\n";
+      return 0;
+    }
+    return run(opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "build_specimen: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,1912 @@
+#pragma once
+// The SFRC specimen builder: the study's seven steps (SEED-SUMMARY §4; docs/specimen.md).
+//   1. Aggregates. Templates (aggregate_shape.hpp) are filled with pebbles once, at unit size.
+//      Sizes follow the sieve curve (largest first) until the union volume reaches the target
+//      fraction; each aggregate gets a template, a uniform rotation, and random positions until
+//      one fits: inside the mould (vertices and pebbles), and separated from every placed
+//      aggregate by at least min_gap along some separating axis of the exact convex-polyhedron
+//      test (face normals of both, then cross products of edge pairs; bounding-sphere grid first).
+//   2. Fibres. N_f = round(φ_f V / V_fibre). Each gets a direction from the spec's distribution
+//      (isotropic or axial von Mises–Fisher) and a roll, then random positions until it fits: all
+//      balls inside the mould, no ball centre inside an aggregate polyhedron, and at most
+//      initial_overlap_ratio·r_f of overlap with aggregate pebbles and other fibres. Drawing the
+//      direction first and searching only the position keeps the direction distribution exactly
+//      the spec's (rejecting directions would favour those that fit more easily).
+//   3. Settle. Aggregates and fibres as rigid clumps, fixed walls, linear frictionless contacts:
+//      a DEM run until no fibre overlaps an aggregate or a fibre by more than
+//      fiber_overlap_tolerance·r_f (or settle_max_steps). Fibres that still do, or whose ball
+//      centre entered an aggregate, are deleted and replaced by new ones placed with that
+//      tolerance as the overlap limit, so the fibre fraction stays on target.
+//   4. Matrix. The matrix volume V_m = V − V_agg − V_fibre balls; radii uniform in
+//      [r_min, r_max] are drawn until Σ V_ball = (1 − n)·V_m (closest count), so the porosity is
+//      the target by construction. Balls start at random positions (no centre inside an
+//      aggregate or a fibre ball) at a reduced radius s₀·r; a geometric packing grows the radii
+//      to full size in stages, removing overlaps by relaxation sweeps (each overlap is split
+//      between the two balls; walls, pebbles and fibre balls are fixed obstacles). Then a DEM
+//      run with everything free (frictionless linear contacts of the study's modulus, local
+//      damping, fixed walls) until the mean unbalanced-force ratio is below the target,
+//        ratio = mean over free bodies of |ΣF| / mean over ball–ball contacts of |F|
+//      (free bodies: matrix balls, aggregate and fibre clumps; wall forces count in ΣF).
+//      Balls whose centre is then inside an aggregate or a fibre ball are deleted.
+//   5. Labels: every matrix ball is a body of its own (Specimen::body).
+//   6. Fibres become flexible clusters: clumps dissolved into balls, each link to be bonded.
+//   7. Grouping: bonds for every pair with gap ≤ bond_gap_ratio·min(r) in the bonded groups of
+//      Table 1 (matrix–matrix and matrix–aggregate: parallel bond; fibre–matrix: soft bond) and
+//      every fibre link (parallel bond); fibre–fibre between fibres, fibre–aggregate and
+//      aggregate–aggregate stay unbonded (linear). The laws come from the group table given to
+//      make_simulation (io::study_group_table()).
+//
+// Time step of the DEM runs. The engine's estimate (Simulation::critical_time_step) compares the
+// smallest principal moment of a clump with the stiffness times the *largest* lever arm, which
+// for a fibre of N balls is ~N² too small (its small moment is about its own axis, where the
+// lever is r). The runs here therefore estimate per principal axis, lever ⊥ that axis, and switch
+// the engine's own check off (SimulationOptions::check_time_step = false); dt = safety·estimate,
+// recomputed every check_interval steps.
+//
+// Every random choice comes from derive_seed(spec.seed, stream) (specimen.hpp, SeedStream), and
+// every loop runs in a fixed order, so the same spec gives the same specimen bit for bit.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "sfrcdem/boundary/wall.hpp"
+#include "sfrcdem/contact/linear.hpp"
+#include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/group_table.hpp"
+#include "sfrcdem/core/mass_properties.hpp"
+#include "sfrcdem/core/particle_store.hpp"
+#include "sfrcdem/integrator/central_difference.hpp"
+#include "sfrcdem/simulation.hpp"
+#include "sfrcdem/specimen/aggregate_shape.hpp"
+#include "sfrcdem/specimen/fiber.hpp"
+#include "sfrcdem/specimen/gradation.hpp"
+#include "sfrcdem/specimen/pebble_fill.hpp"
+#include "sfrcdem/specimen/random.hpp"
+#include "sfrcdem/specimen/report.hpp"
+#include "sfrcdem/specimen/specimen.hpp"
+#include "sfrcdem/specimen/specimen_spec.hpp"
+#include "sfrcdem/specimen/sphere_union.hpp"
+
+namespace sfrcdem::specimen {
+
+struct BuildOptions {
+  bool progress = false;  ///< stage lines on stderr
+};
+
+namespace builder_detail {
+
+// ---- the mould -----------------------------------------------------------------------------------
+
+class Domain {
+ public:
+  explicit Domain(const DomainSpec& s) : spec_(s) {}
+  bool is_cylinder() const { return spec_.shape == DomainShape::cylinder; }
+  double radius() const { return 0.5 * spec_.diameter; }
+  double height() const { return spec_.height; }
+  const Vec3& size() const { return spec_.size; }
+  double volume() const { return spec_.volume(); }
+  Eigen::AlignedBox3d box() const {
+    if (is_cylinder()) return {Vec3(-radius(), -radius(), 0.0), Vec3(radius(), radius(), height())};
+    return {Vec3::Zero(), spec_.size};
+  }
+
+  /// How deep the ball (c, r) reaches through the walls [m]; ≤ 0 inside.
+  double wall_overlap(const Vec3& c, double r) const {
+    double ov = -std::numeric_limits<double>::infinity();
+    if (is_cylinder()) {
+      ov = std::max({std::sqrt(c.x() * c.x() + c.y() * c.y()) + r - radius(), r - c.z(), c.z() + r - height()});
+    } else {
+      for (int k = 0; k < 3; ++k) ov = std::max({ov, r - c[k], c[k] + r - spec_.size[k]});
+    }
+    return ov;
+  }
+  bool contains(const Vec3& c, double r) const { return wall_overlap(c, r) <= 0.0; }
+  bool contains_point(const Vec3& c) const { return wall_overlap(c, 0.0) <= 0.0; }
+
+  /// The displacement that takes the ball (c, r) out of every wall it crosses.
+  Vec3 wall_push(const Vec3& c, double r) const {
+    Vec3 d = Vec3::Zero();
+    if (is_cylinder()) {
+      const double rho = std::sqrt(c.x() * c.x() + c.y() * c.y());
+      const double ov = rho + r - radius();
+      if (ov > 0 && rho > 0) d -= ov * Vec3(c.x() / rho, c.y() / rho, 0.0);
+      if (r - c.z() > 0) d.z() += r - c.z();
+      if (c.z() + r - height() > 0) d.z() -= c.z() + r - height();
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        if (r - c[k] > 0) d[k] += r - c[k];
+        if (c[k] + r - spec_.size[k] > 0) d[k] -= c[k] + r - spec_.size[k];
+      }
+    }
+    return d;
+  }
+
+  /// A point uniform in the mould shrunk by `margin` on every wall (margin < half the smallest
+  /// dimension). Cylinder: (x, y) by rejection in the square, z uniform.
+  Vec3 sample(Rng& rng, double margin) const {
+    if (is_cylinder()) {
+      const double r = radius() - margin;
+      for (;;) {
+        const double x = uniform_real(rng, -r, r), y = uniform_real(rng, -r, r);
+        if (x * x + y * y <= r * r) return {x, y, uniform_real(rng, margin, height() - margin)};
+      }
+    }
+    return {uniform_real(rng, margin, spec_.size.x() - margin), uniform_real(rng, margin, spec_.size.y() - margin),
+            uniform_real(rng, margin, spec_.size.z() - margin)};
+  }
+
+ private:
+  DomainSpec spec_;
+};
+
+// ---- a uniform grid of spheres (broad phase) -----------------------------------------------------
+
+/// Ids of spheres binned into the cells their bounding boxes cover; a query visits every id in
+/// the cells that the query box covers, once. So any two spheres that intersect share a cell,
+/// whatever their sizes. Insertion order is kept per cell, so visits are deterministic.
+class SphereGrid {
+ public:
+  SphereGrid() = default;
+  SphereGrid(const Eigen::AlignedBox3d& box, double cell) { reset(box, cell); }
+
+  void reset(const Eigen::AlignedBox3d& box, double cell) {
+    require_positive("sphere grid cell", cell);
+    origin_ = box.min();
+    h_ = cell;
+    for (int k = 0; k < 3; ++k) dims_[k] = std::max(1L, static_cast<long>(std::ceil(box.sizes()[k] / cell)));
+    // Bound the grid: a huge box with a tiny cell would exhaust memory; coarser cells only cost time.
+    while (static_cast<double>(dims_[0]) * dims_[1] * dims_[2] > 4e6) {
+      h_ *= 1.26;
+      for (int k = 0; k < 3; ++k) dims_[k] = std::max(1L, static_cast<long>(std::ceil(box.sizes()[k] / h_)));
+    }
+    cells_.assign(static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]), {});
+    stamp_.clear();
+    epoch_ = 0;
+  }
+  void clear() {
+    for (auto& c : cells_) c.clear();
+  }
+
+  void insert(std::uint32_t id, const Vec3& c, double r) {
+    if (id >= stamp_.size()) stamp_.resize(static_cast<std::size_t>(id) + 1, 0);
+    long lo[3], hi[3];
+    range(c, r, lo, hi);
+    for (long z = lo[2]; z <= hi[2]; ++z)
+      for (long y = lo[1]; y <= hi[1]; ++y)
+        for (long x = lo[0]; x <= hi[0]; ++x) cells_[index(x, y, z)].push_back(id);
+  }
+
+  /// Calls pred(id) for each id near the box of (c, reach) until it returns true; returns
+  /// whether it did.
+  template <class Pred>
+  bool any(const Vec3& c, double reach, Pred&& pred) const {
+    if (++epoch_ == 0) {  // wrapped: clear the stamps once every 2³² queries
+      std::fill(stamp_.begin(), stamp_.end(), 0);
+      epoch_ = 1;
+    }
+    long lo[3], hi[3];
+    range(c, reach, lo, hi);
+    for (long z = lo[2]; z <= hi[2]; ++z)
+      for (long y = lo[1]; y <= hi[1]; ++y)
+        for (long x = lo[0]; x <= hi[0]; ++x)
+          for (std::uint32_t id : cells_[index(x, y, z)]) {
+            if (stamp_[id] == epoch_) continue;
+            stamp_[id] = epoch_;
+            if (pred(id)) return true;
+          }
+    return false;
+  }
+  template <class F>
+  void each(const Vec3& c, double reach, F&& f) const {
+    any(c, reach, [&](std::uint32_t id) {
+      f(id);
+      return false;
+    });
+  }
+
+ private:
+  void range(const Vec3& c, double r, long lo[3], long hi[3]) const {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::clamp(static_cast<long>(std::floor((c[k] - r - origin_[k]) / h_)), 0L, dims_[k] - 1);
+      hi[k] = std::clamp(static_cast<long>(std::floor((c[k] + r - origin_[k]) / h_)), 0L, dims_[k] - 1);
+    }
+  }
+  std::size_t index(long x, long y, long z) const { return static_cast<std::size_t>((z * dims_[1] + y) * dims_[0] + x); }
+
+  Vec3 origin_ = Vec3::Zero();
+  double h_ = 1.0;
+  long dims_[3] = {1, 1, 1};
+  std::vector<std::vector<std::uint32_t>> cells_;
+  mutable std::vector<std::uint32_t> stamp_;
+  mutable std::uint32_t epoch_ = 0;
+};
+
+// ---- convex polyhedra: separating-axis test ---------------------------------------------------------
+
+/// What the separating-axis test needs of a convex polyhedron: vertices, distinct face normals
+/// (with plane offsets) and distinct edge directions.
+struct ConvexShape {
+  std::vector<Vec3> vertices;
+  std::vector<Vec3> normals;
+  std::vector<double> offsets;  ///< n·x = d on each face plane
+  std::vector<Vec3> edges;      ///< unit edge directions
+  Vec3 center = Vec3::Zero();   ///< the polyhedron centroid
+  double bounding_radius = 0.0; ///< max |v − center|
+
+  /// max_f (n_f·x − d_f): the exact signed distance inside, a lower bound of it outside.
+  double max_plane_distance(const Vec3& x) const {
+    double s = -std::numeric_limits<double>::infinity();
+    for (std::size_t f = 0; f < normals.size(); ++f) s = std::max(s, normals[f].dot(x) - offsets[f]);
+    return s;
+  }
+};
+
+/// The SAT data of a (unit) polyhedron: coplanar triangles give one normal, each edge one direction.
+inline ConvexShape convex_shape(const Polyhedron& p) {
+  ConvexShape s;
+  s.vertices = p.vertices();
+  s.center = p.centroid();
+  for (const Vec3& v : s.vertices) s.bounding_radius = std::max(s.bounding_radius, (v - s.center).norm());
+  auto parallel = [](const std::vector<Vec3>& list, const Vec3& d, bool sign_matters) {
+    for (const Vec3& e : list) {
+      const double c = e.dot(d);
+      if ((sign_matters ? c : std::abs(c)) > 1.0 - 1e-10) return true;
+    }
+    return false;
+  };
+  for (std::size_t f = 0; f < p.face_count(); ++f) {
+    const Vec3& n = p.face_normal(f);
+    if (n.squaredNorm() == 0.0 || parallel(s.normals, n, true)) continue;
+    s.normals.push_back(n);
+    s.offsets.push_back(p.face_offset(f));
+  }
+  for (const auto& f : p.faces())
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[k], b = f[(k + 1) % 3];
+      if (a > b) continue;  // each edge once (it appears in two faces, opposite directions)
+      const Vec3 d = (s.vertices[b] - s.vertices[a]).normalized();
+      if (!parallel(s.edges, d, false)) s.edges.push_back(d);
+    }
+  return s;
+}
+
+/// The shape under x ↦ p + q·(D·x).
+inline ConvexShape transformed(const ConvexShape& u, double scale, const Quat& q, const Vec3& p) {
+  ConvexShape s;
+  const Mat3 r = q.toRotationMatrix();
+  s.vertices.reserve(u.vertices.size());
+  for (const Vec3& v : u.vertices) s.vertices.push_back(p + r * (scale * v));
+  s.normals.reserve(u.normals.size());
+  s.offsets.reserve(u.normals.size());
+  for (std::size_t f = 0; f < u.normals.size(); ++f) {
+    const Vec3 n = r * u.normals[f];
+    s.normals.push_back(n);
+    s.offsets.push_back(scale * u.offsets[f] + n.dot(p));
+  }
+  s.edges.reserve(u.edges.size());
+  for (const Vec3& e : u.edges) s.edges.push_back(r * e);
+  s.center = p + r * (scale * u.center);
+  s.bounding_radius = scale * u.bounding_radius;
+  return s;
+}
+
+/// Gap between the projections of a and b on `axis` (unit): > 0 separated by that much.
+inline double axis_gap(const ConvexShape& a, const ConvexShape& b, const Vec3& axis) {
+  double a_lo = std::numeric_limits<double>::infinity(), a_hi = -a_lo, b_lo = a_lo, b_hi = -a_lo;
+  for (const Vec3& v : a.vertices) {
+    const double t = v.dot(axis);
+    a_lo = std::min(a_lo, t), a_hi = std::max(a_hi, t);
+  }
+  for (const Vec3& v : b.vertices) {
+    const double t = v.dot(axis);
+    b_lo = std::min(b_lo, t), b_hi = std::max(b_hi, t);
+  }
+  return std::max(b_lo - a_hi, a_lo - b_hi);
+}
+
+/// Calls f(axis) for the separating-axis candidates of two convex polyhedra, cheapest first,
+/// until f returns true: the centre line, the face normals of both, the edge–edge cross products.
+template <class F>
+bool for_each_axis(const ConvexShape& a, const ConvexShape& b, F&& f) {
+  const Vec3 d = b.center - a.center;
+  if (d.norm() > 0 && f(d.normalized().eval())) return true;
+  for (const Vec3& n : a.normals)
+    if (f(n)) return true;
+  for (const Vec3& n : b.normals)
+    if (f(n)) return true;
+  for (const Vec3& ea : a.edges)
+    for (const Vec3& eb : b.edges) {
+      const Vec3 c = ea.cross(eb);
+      const double len = c.norm();
+      if (len > 1e-9 && f((c / len).eval())) return true;
+    }
+  return false;
+}
+
+/// True if some candidate axis separates a and b by at least `gap` (so their distance is ≥ gap).
+inline bool separated(const ConvexShape& a, const ConvexShape& b, double gap) {
+  if ((b.center - a.center).norm() >= a.bounding_radius + b.bounding_radius + gap) return true;
+  return for_each_axis(a, b, [&](const Vec3& n) { return axis_gap(a, b, n) >= gap; });
+}
+
+/// Max over the candidate axes of the projection gap: > 0 the polyhedra are apart (a lower bound
+/// of their distance); ≤ 0 they intersect and −value is the penetration depth (for convex
+/// polyhedra the minimal overlap over these axes is exact).
+inline double separation(const ConvexShape& a, const ConvexShape& b) {
+  double best = -std::numeric_limits<double>::infinity();
+  for_each_axis(a, b, [&](const Vec3& n) {
+    best = std::max(best, axis_gap(a, b, n));
+    return false;
+  });
+  return best;
+}
+
+// ---- the inclusions -----------------------------------------------------------------------------------
+
+/// A template ready for placement: its SAT shape and its pebble clump, both at unit sieve size.
+struct UnitAggregate {
+  ConvexShape shape;
+  PebbleClump clump;
+  double union_volume = 0.0;       ///< V_union at D = 1 [-]
+  double polyhedron_volume = 0.0;  ///< V at D = 1 [-]
+  double inscribed = 0.0;          ///< distance from the centroid to the nearest face at D = 1 [-]
+  double protrusion = 0.0;         ///< max pebble protrusion beyond the faces at D = 1 [-]
+  double surface_gap = 0.0;        ///< max distance of the polyhedron surface outside the pebble union at D = 1 [-]
+  double reach = 0.0;              ///< max over pebbles of |centre − centroid| + radius at D = 1 [-]
+  std::size_t pebble_count = 0;
+  double volume_ratio = 0.0;       ///< V_union / V
+};
+
+struct Aggregate {
+  AggregatePlacement placement;  ///< template polyhedron: body → world rotation q, centroid p
+  ConvexShape shape;             ///< world
+  std::vector<Sphere> pebbles;   ///< world
+  double union_volume = 0.0;     ///< [m³]
+  double polyhedron_volume = 0.0;
+  double reach = 0.0;            ///< bounding radius of polyhedron and pebbles about its centroid [m]
+};
+
+inline Vec3 clump_position(const UnitAggregate& u, const AggregatePlacement& a) {
+  return a.position + a.orientation * (a.sieve_size * u.clump.centroid_in_template);
+}
+inline Quat clump_orientation(const UnitAggregate& u, const AggregatePlacement& a) {
+  return (a.orientation * u.clump.orientation_in_template).normalized();
+}
+/// The placement of the template polyhedron from a clump pose (inverse of the two above).
+inline AggregatePlacement placement_from_clump(const UnitAggregate& u, const AggregatePlacement& old, const Vec3& x_c,
+                                               const Quat& q_c) {
+  AggregatePlacement a = old;
+  a.orientation = (q_c * u.clump.orientation_in_template.conjugate()).normalized();
+  a.position = x_c - a.orientation * (a.sieve_size * u.clump.centroid_in_template);
+  return a;
+}
+
+inline Aggregate make_aggregate(const UnitAggregate& u, const AggregatePlacement& a) {
+  Aggregate g;
+  g.placement = a;
+  g.shape = transformed(u.shape, a.sieve_size, a.orientation, a.position);
+  const Vec3 x_c = clump_position(u, a);
+  const Quat q_c = clump_orientation(u, a);
+  const Mat3 r = q_c.toRotationMatrix();
+  g.pebbles.reserve(u.clump.pebbles.size());
+  for (const Sphere& s : u.clump.pebbles) g.pebbles.push_back({x_c + r * (a.sieve_size * s.center), a.sieve_size * s.radius});
+  const double d3 = a.sieve_size * a.sieve_size * a.sieve_size;
+  g.union_volume = u.union_volume * d3;
+  g.polyhedron_volume = u.polyhedron_volume * d3;
+  g.reach = a.sieve_size * std::max(u.shape.bounding_radius, u.reach);
+  return g;
+}
+
+/// The clump template of an aggregate of sieve size D at density ρ: the unit clump scaled
+/// (V ∝ D³, I ∝ ρD⁵), in its principal frame, so add_clump(t, x_c, q_c) places it.
+inline core::ClumpTemplate aggregate_clump_template(const UnitAggregate& u, double sieve_size, double density) {
+  core::ClumpTemplate t;
+  const double d3 = sieve_size * sieve_size * sieve_size, d5 = d3 * sieve_size * sieve_size;
+  t.properties.volume = u.union_volume * d3;
+  t.properties.mass = density * t.properties.volume;
+  t.properties.centroid = Vec3::Zero();
+  t.principal.moments = density * d5 * u.clump.principal_moments;
+  t.principal.orientation = Quat::Identity();
+  t.properties.inertia = t.principal.moments.asDiagonal();
+  t.method = core::MassIntegration::union_grid;
+  for (const Sphere& s : u.clump.pebbles) {
+    t.offsets.push_back(sieve_size * s.center);
+    t.radii.push_back(sieve_size * s.radius);
+  }
+  return t;
+}
+
+struct Fiber {
+  Vec3 position = Vec3::Zero();      ///< clump centre of mass [m]
+  Quat rotation = Quat::Identity();  ///< fibre frame → world
+  std::vector<Vec3> balls;           ///< world centres, chain order
+};
+
+// ---- free space for aggregate placement ----------------------------------------------------------------
+
+/// A voxel field of (a lower bound on) the distance to the nearest placed aggregate, so random
+/// positions whose neighbourhood is certainly taken are skipped without a full test: a new
+/// aggregate's centroid lies at least its inscribed radius from the surface of every other
+/// aggregate (its inscribed ball is inside it), plus the gap. Distances are exact point–polyhedron
+/// distances, evaluated only where the cheap plane bound cannot rule the voxel out.
+class FreeSpace {
+ public:
+  FreeSpace(const Eigen::AlignedBox3d& box, double h) : origin_(box.min()), h_(h) {
+    for (int k = 0; k < 3; ++k) dims_[k] = std::max(1L, static_cast<long>(std::ceil(box.sizes()[k] / h)));
+    dist_.assign(static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]), std::numeric_limits<float>::max());
+  }
+  /// Records an aggregate (template polyhedron `unit` placed by `a`), exact up to distance `reach`.
+  void add(const Polyhedron& unit, const AggregatePlacement& a, double bounding_radius, double reach) {
+    const double big = bounding_radius + reach + h_;
+    const Mat3 rt = a.orientation.toRotationMatrix().transpose();
+    long lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::max(0L, static_cast<long>(std::floor((a.position[k] - big - origin_[k]) / h_)));
+      hi[k] = std::min(dims_[k] - 1, static_cast<long>(std::floor((a.position[k] + big - origin_[k]) / h_)));
+    }
+    for (long z = lo[2]; z <= hi[2]; ++z)
+      for (long y = lo[1]; y <= hi[1]; ++y)
+        for (long x = lo[0]; x <= hi[0]; ++x) {
+          float& d = dist_[static_cast<std::size_t>((z * dims_[1] + y) * dims_[0] + x)];
+          const Vec3 c = origin_ + h_ * Vec3(x + 0.5, y + 0.5, z + 0.5);
+          const Vec3 local = rt * (c - a.position) / a.sieve_size;
+          const double plane = a.sieve_size * unit.max_plane_distance(local);  // ≤ the true distance
+          if (plane >= std::min<double>(d, reach)) continue;
+          const double exact = plane <= 0 ? 0.0 : a.sieve_size * unit.signed_distance(local);
+          d = std::min(d, static_cast<float>(exact));
+        }
+  }
+  /// Records a ball (a fibre's) as taken space, exact up to distance `reach` from its surface.
+  void add_ball(const Vec3& c, double r, double reach) {
+    const double big = r + reach + h_;
+    long lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::max(0L, static_cast<long>(std::floor((c[k] - big - origin_[k]) / h_)));
+      hi[k] = std::min(dims_[k] - 1, static_cast<long>(std::floor((c[k] + big - origin_[k]) / h_)));
+    }
+    for (long z = lo[2]; z <= hi[2]; ++z)
+      for (long y = lo[1]; y <= hi[1]; ++y)
+        for (long x = lo[0]; x <= hi[0]; ++x) {
+          float& d = dist_[static_cast<std::size_t>((z * dims_[1] + y) * dims_[0] + x)];
+          const Vec3 v = origin_ + h_ * Vec3(x + 0.5, y + 0.5, z + 0.5);
+          d = std::min(d, static_cast<float>(std::max(0.0, (v - c).norm() - r)));  // r < 0 is allowed
+        }
+  }
+  /// False if no point within the voxel of x can be `clearance` away from every aggregate.
+  bool may_fit(const Vec3& x, double clearance) const {
+    long v[3];
+    for (int k = 0; k < 3; ++k) v[k] = std::clamp(static_cast<long>(std::floor((x[k] - origin_[k]) / h_)), 0L, dims_[k] - 1);
+    const float d = dist_[static_cast<std::size_t>((v[2] * dims_[1] + v[1]) * dims_[0] + v[0])];
+    return d >= clearance - 0.51 * h_ * std::sqrt(3.0);  // x is within h√3/2 of the voxel centre
+  }
+
+ private:
+  Vec3 origin_;
+  double h_;
+  long dims_[3] = {1, 1, 1};
+  std::vector<float> dist_;
+};
+
+// ---- static relaxation of the whole specimen (FIRE) -----------------------------------------------------
+
+/// Brings matrix balls, aggregate clumps and fibre clumps to a mechanical equilibrium in the fixed
+/// mould by minimising the elastic energy of frictionless linear contacts, E = Σ ½ kn δ², with the
+/// DEM's own normal stiffness kn = π r̄² E*/(R1 + R2) (r̄ = min(R1, R2); walls: π R E*), so its
+/// minimum is an equilibrium of the DEM run that follows. Minimiser: FIRE (Bitzek et al. 2006,
+/// Phys. Rev. Lett. 97:170201) in its 2.0 form (Guénolé et al. 2020, Comput. Mater. Sci.
+/// 175:109584: semi-implicit Euler, half-step back-off when the power turns negative), over the
+/// translations of all bodies and the rotations of the clumps, in the kinetic-energy metric.
+/// Frictionless central forces put no torque on a ball, so free balls have no rotation here.
+/// The matrix radii are scaled by one factor s (set_scale), so the porosity is a function of s.
+class StaticPacker {
+ public:
+  struct Result {
+    int iterations = 0;
+    double ratio = 0.0;        ///< mean |ΣF| over bodies / mean contact force (as in the DEM runs)
+    double pressure = 0.0;     ///< Love–Weber mean stress of the contacts [Pa]
+    double max_overlap = 0.0;  ///< max δ / min(r) over contacts
+    std::size_t contacts = 0;
+  };
+
+  explicit StaticPacker(const Domain& domain, double modulus) : domain_(domain), modulus_(modulus) {}
+
+  /// A rigid clump at centre of mass x, body → world rotation q (body frame = t's principal frame).
+  /// A held clump does not move (and, like a wall, is not counted among the free bodies).
+  /// Between two clumps with margins, contacts act `margin_a + margin_b` before their pebbles touch:
+  /// an aggregate's polyhedron reaches up to its surface gap outside its pebbles, so this keeps
+  /// the polyhedra apart.
+  void add_clump(const core::ClumpTemplate& t, const Vec3& x, const Quat& q, bool held = false, double margin = 0.0) {
+    Body b;
+    b.x = x, b.q = q, b.mass = t.properties.mass, b.inertia = t.principal.moments, b.rigid = true, b.held = held;
+    b.margin = margin;
+    margin_max_ = std::max(margin_max_, margin);
+    b.first = static_cast<std::uint32_t>(sphere_body_.size());
+    b.count = static_cast<std::uint32_t>(t.offsets.size());
+    for (std::size_t k = 0; k < t.offsets.size(); ++k) {
+      offset_.push_back(t.offsets[k]);
+      r0_.push_back(t.radii[k]);
+      scaled_.push_back(0);
+      sphere_body_.push_back(static_cast<std::uint32_t>(bodies_.size()));
+    }
+    bodies_.push_back(b);
+  }
+  /// A free ball whose radius follows the scale.
+  void add_ball(const Vec3& x, double r, double density) {
+    Body b;
+    b.x = x, b.mass = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    b.first = static_cast<std::uint32_t>(sphere_body_.size());
+    b.count = 1;
+    offset_.push_back(Vec3::Zero());
+    r0_.push_back(r);
+    scaled_.push_back(1);
+    sphere_body_.push_back(static_cast<std::uint32_t>(bodies_.size()));
+    bodies_.push_back(b);
+  }
+
+  std::size_t body_count() const { return bodies_.size(); }
+  const Vec3& position(std::size_t b) const { return bodies_[b].x; }
+  const Quat& orientation(std::size_t b) const { return bodies_[b].q; }
+  double ball_radius(std::size_t b) const { return r_[bodies_[b].first]; }
+  double scale() const { return s_; }
+
+  /// Scales the matrix radii; the neighbour lists stay valid while radii and displacements
+  /// together stay within the skin (moved()).
+  void set_scale(double s) {
+    s_ = s;
+    r_ = r0_;
+    for (std::size_t k = 0; k < r_.size(); ++k)
+      if (scaled_[k]) r_[k] *= s;
+  }
+
+  /// Radius servo of minimize(): every `interval` iterations the matrix radii are scaled by
+  /// Δs = gain·(p_target − p), within [s_min, s_max], until p is within `tolerance`·p_target.
+  struct PressureControl {
+    double target = 0.0;     ///< p_t [Pa]
+    double s_min = 1.0, s_max = 1.0;
+    double gain = 0.0;       ///< [1/Pa]; about 1/(dp/ds)
+    int interval = 200;
+    double tolerance = 0.25;
+  };
+
+  /// FIRE until the unbalanced-force ratio is below `tol` (and, with `control`, the pressure is
+  /// on target or the scale at the end of its window it is pushed against), nothing touches, or
+  /// `max_iterations`.
+  Result minimize(double tol, int max_iterations, const PressureControl* control = nullptr) {
+    Result res;
+    if (bodies_.empty()) return res;
+    if (r_.size() != r0_.size()) set_scale(s_);
+    // FIRE's constants (Bitzek et al. 2006), with a 10-step delay before dt grows (measured a
+    // little faster than 5 on dense packings).
+    constexpr int n_min = 10;
+    constexpr double f_inc = 1.1, f_dec = 0.5, alpha0 = 0.1, f_alpha = 0.99;
+    const std::size_t nb = bodies_.size();
+    for (Body& b : bodies_) b.v.setZero(), b.w.setZero();
+    place();
+    if (moved()) build_lists();
+    double dt = 0.2 * dt_max_, alpha = alpha0;
+    int positive = 0;
+    evaluate(res);
+    auto pressure_done = [&] {
+      if (!control) return true;
+      const double miss = res.pressure - control->target;
+      if (std::abs(miss) <= control->tolerance * control->target) return true;
+      return miss > 0 ? s_ <= control->s_min : s_ >= control->s_max;  // pushed against the window
+    };
+    for (int it = 0; it < max_iterations; ++it) {
+      if (control && it > 0 && it % control->interval == 0 && !pressure_done()) {
+        const double next = std::clamp(s_ + control->gain * (control->target - res.pressure), control->s_min, control->s_max);
+        set_scale(next);
+        for (Body& b : bodies_) b.v.setZero(), b.w.setZero();
+        if (moved()) build_lists();
+        dt = 0.2 * dt_max_, alpha = alpha0, positive = 0;
+        evaluate(res);
+      }
+      if (res.contacts == 0 && control && !pressure_done()) {
+        // Nothing touches yet: grow straight to the next servo update.
+      } else if (res.contacts == 0 || (res.ratio < tol && pressure_done())) {
+        break;
+      }
+      double power = 0.0, vv = 0.0, ff = 0.0;
+      for (std::size_t k = 0; k < nb; ++k) {
+        Body& b = bodies_[k];
+        if (b.held) continue;
+        power += b.f.dot(b.v);
+        vv += b.mass * b.v.squaredNorm();
+        ff += b.f.squaredNorm() / b.mass;
+        if (b.rigid) {
+          b.inv_world = core::space_inverse_inertia(b.q, b.inertia);
+          power += b.t.dot(b.w);
+          vv += b.w.dot(core::space_inertia(b.q, b.inertia) * b.w);
+          ff += b.t.dot(b.inv_world * b.t);
+        }
+      }
+      if (power > 0) {
+        // Turn the velocity toward the acceleration, keeping its kinetic-energy norm.
+        const double c = ff > 0 ? std::sqrt(vv / ff) : 0.0;
+        for (Body& b : bodies_) {
+          if (b.held) continue;
+          b.v = (1.0 - alpha) * b.v + alpha * c * b.f / b.mass;
+          if (b.rigid) b.w = (1.0 - alpha) * b.w + alpha * c * (b.inv_world * b.t);
+        }
+        if (++positive > n_min) {
+          dt = std::min(dt * f_inc, dt_max_);
+          alpha *= f_alpha;
+        }
+      } else {
+        for (Body& b : bodies_) {
+          b.x -= 0.5 * dt * b.v;
+          if (b.rigid) b.q = (rotation(-0.5 * dt * b.w) * b.q).normalized();
+          b.v.setZero(), b.w.setZero();
+        }
+        dt *= f_dec;
+        alpha = alpha0;
+        positive = 0;
+      }
+      for (Body& b : bodies_) {
+        if (b.held) continue;
+        b.v += dt * b.f / b.mass;
+        b.x += dt * b.v;
+        if (b.rigid) {
+          b.w += dt * (b.inv_world * b.t);
+          b.q = (rotation(dt * b.w) * b.q).normalized();
+        }
+      }
+      place();
+      if (moved()) build_lists();
+      evaluate(res);
+      res.iterations = it + 1;
+    }
+    return res;
+  }
+
+ private:
+  struct Body {
+    Vec3 x = Vec3::Zero(), v = Vec3::Zero(), w = Vec3::Zero(), f = Vec3::Zero(), t = Vec3::Zero();
+    Quat q = Quat::Identity();
+    Vec3 inertia = Vec3::Ones();
+    Mat3 inv_world = Mat3::Identity();
+    double mass = 1.0, margin = 0.0;
+    bool rigid = false, held = false;
+    std::uint32_t first = 0, count = 0;
+  };
+  struct Pair {
+    std::uint32_t a, b;  ///< spheres
+  };
+  /// The contact margin of spheres a and b (add_clump).
+  double extra(std::size_t a, std::size_t b) const {
+    const Body& x = bodies_[sphere_body_[a]];
+    const Body& y = bodies_[sphere_body_[b]];
+    return x.margin > 0 && y.margin > 0 ? x.margin + y.margin : 0.0;
+  }
+  /// kn = π r̄² E*/(R1 + R2) [N/m] of the current radii.
+  double stiffness(std::size_t a, std::size_t b) const {
+    const double rbar = std::min(r_[a], r_[b]);
+    return std::numbers::pi * rbar * rbar * modulus_ / (r_[a] + r_[b]);
+  }
+
+  static Quat rotation(const Vec3& phi) {
+    const double angle = phi.norm();
+    return angle > 0 ? Quat(Eigen::AngleAxisd(angle, phi / angle)) : Quat::Identity();
+  }
+
+  /// World positions of all spheres.
+  void place() {
+    xs_.resize(r0_.size());
+    for (const Body& b : bodies_) {
+      if (!b.rigid) {
+        xs_[b.first] = b.x;
+        continue;
+      }
+      const Mat3 rot = b.q.toRotationMatrix();
+      for (std::uint32_t k = 0; k < b.count; ++k) xs_[b.first + k] = b.x + rot * offset_[b.first + k];
+    }
+  }
+  /// A pair not listed can touch only after one of its spheres moved, or grew, by half the skin.
+  bool moved() const {
+    if (!listed_ || xs_ref_.size() != xs_.size()) return true;
+    const double half = 0.5 * skin_;
+    for (std::size_t k = 0; k < xs_.size(); ++k) {
+      const double grow = r_[k] - r_ref_[k];
+      if (grow > half) return true;
+      const double room = half - std::max(0.0, grow);
+      if ((xs_[k] - xs_ref_[k]).squaredNorm() > room * room) return true;
+    }
+    return false;
+  }
+
+  void build_lists() {
+    const std::size_t n = xs_.size();
+    xs_ref_ = xs_;
+    r_ref_ = r_;
+    pairs_.clear();
+    near_wall_.clear();
+    // Skin and cells from the matrix balls (pebbles can be much smaller or larger).
+    double r_min = 1e300, r_small = 0.0, r_any = 1e300;
+    for (std::size_t k = 0; k < n; ++k) {
+      r_any = std::min(r_any, r_[k]);
+      if (scaled_[k]) r_min = std::min(r_min, r_[k]), r_small = std::max(r_small, r_[k]);
+    }
+    if (r_small == 0.0) r_small = r_min = r_any;
+    skin_ = 0.3 * r_min;
+    // The grid is kept between builds (its cells keep their capacity): rebuilds are frequent
+    // while the balls still move far, and allocating it each time dominated the packing.
+    const double cell = 2.0 * r_small + skin_;
+    if (!(std::abs(cell - grid_cell_) <= 0.05 * cell)) {
+      grid_.reset(domain_.box(), cell);
+      grid_cell_ = cell;
+    } else {
+      grid_.clear();
+    }
+    SphereGrid& grid = grid_;
+    for (std::size_t k = 0; k < n; ++k) grid.insert(static_cast<std::uint32_t>(k), xs_[k], r_[k]);
+    std::vector<double> k_sum(n, 0.0);
+    for (std::size_t a = 0; a < n; ++a) {
+      grid.each(xs_[a], r_[a] + skin_ + 2.0 * margin_max_, [&](std::uint32_t b) {
+        if (b <= a || sphere_body_[a] == sphere_body_[b]) return;
+        const double reach = r_[a] + r_[b] + extra(a, b) + skin_;
+        if ((xs_[b] - xs_[a]).squaredNorm() >= reach * reach) return;
+        const double k = stiffness(a, b);
+        pairs_.push_back({static_cast<std::uint32_t>(a), b});
+        k_sum[a] += k, k_sum[b] += k;
+      });
+      if (domain_.wall_overlap(xs_[a], r_[a] + skin_) > 0) {
+        near_wall_.push_back(static_cast<std::uint32_t>(a));
+        k_sum[a] += 3.0 * std::numbers::pi * r_[a] * modulus_;
+      }
+    }
+    // Semi-implicit Euler is stable for dt < 2/ω_max; bound ω² per body by Gershgorin (balls:
+    // 2Σk/m; clumps: translation and each principal rotation with the levers ⊥ that axis).
+    double w2 = 0.0;
+    for (const Body& b : bodies_) {
+      double kt = 0.0;
+      Vec3 kr = Vec3::Zero();
+      const Mat3 axes = b.q.toRotationMatrix();
+      for (std::uint32_t k = 0; k < b.count; ++k) {
+        const std::size_t s = b.first + k;
+        kt += k_sum[s];
+        if (!b.rigid) continue;
+        const Vec3 d = xs_[s] - b.x;
+        for (int ax = 0; ax < 3; ++ax) {
+          const double lever = axes.col(ax).cross(d).norm();
+          kr[ax] += k_sum[s] * lever * lever;
+        }
+      }
+      w2 = std::max(w2, 2.0 * kt / b.mass);
+      if (b.rigid)
+        for (int ax = 0; ax < 3; ++ax) w2 = std::max(w2, 2.0 * kr[ax] / b.inertia[ax]);
+    }
+    // The Gershgorin bound is loose (it counts every listed pair as a contact, and three walls);
+    // FIRE's back-off keeps it stable beyond 2/ω of the bound: 2.5/ω measured fastest on dense
+    // packings (1.0/ω takes about twice the iterations).
+    dt_max_ = w2 > 0 ? 2.5 / std::sqrt(w2) : 1.0;
+    listed_ = true;
+  }
+
+  void evaluate(Result& res) {
+    fs_.assign(xs_.size(), Vec3::Zero());
+    double total = 0.0, virial = 0.0, worst = 0.0;
+    std::size_t contacts = 0;
+    for (const Pair& p : pairs_) {
+      const Vec3 d = xs_[p.b] - xs_[p.a];
+      const double dist = d.norm(), ov = r_[p.a] + r_[p.b] + extra(p.a, p.b) - dist;
+      if (ov <= 0) continue;
+      const Vec3 nrm = dist > 0 ? (d / dist).eval() : Vec3::UnitX().eval();
+      const double fn = stiffness(p.a, p.b) * ov;
+      fs_[p.a] -= fn * nrm;
+      fs_[p.b] += fn * nrm;
+      total += fn, virial += fn * dist, ++contacts;
+      worst = std::max(worst, ov / std::min(r_[p.a], r_[p.b]));
+    }
+    for (std::uint32_t k : near_wall_) {
+      const Vec3 w = domain_.wall_push(xs_[k], r_[k]);  // the wall overlaps, as a vector
+      if (w.squaredNorm() > 0) fs_[k] += std::numbers::pi * r_[k] * modulus_ * w;
+    }
+    double unbalanced = 0.0;
+    std::size_t free_bodies = 0;
+    for (Body& b : bodies_) {
+      b.f.setZero(), b.t.setZero();
+      if (b.held) continue;
+      for (std::uint32_t k = 0; k < b.count; ++k) {
+        const std::size_t s = b.first + k;
+        b.f += fs_[s];
+        if (b.rigid) b.t += (xs_[s] - b.x).cross(fs_[s]);  // central forces act through the sphere centre
+      }
+      unbalanced += b.f.norm();
+      ++free_bodies;
+    }
+    res.contacts = contacts;
+    res.ratio = contacts && free_bodies
+                    ? (unbalanced / static_cast<double>(free_bodies)) / (total / static_cast<double>(contacts))
+                    : 0.0;
+    res.pressure = virial / (3.0 * domain_.volume());
+    res.max_overlap = worst;
+  }
+
+  const Domain& domain_;
+  double modulus_;
+  std::vector<Body> bodies_;
+  std::vector<Vec3> offset_;        ///< per sphere, body frame
+  std::vector<double> r0_, r_, r_ref_;  ///< per sphere: drawn, current, and at the last list build
+  std::vector<std::uint8_t> scaled_;
+  std::vector<std::uint32_t> sphere_body_;
+  std::vector<Vec3> xs_, xs_ref_, fs_;
+  std::vector<Pair> pairs_;
+  std::vector<std::uint32_t> near_wall_;  ///< spheres within the skin of a wall at the last build
+  double skin_ = 0.0, dt_max_ = 1.0, s_ = 1.0, margin_max_ = 0.0, grid_cell_ = 0.0;
+  SphereGrid grid_;
+  bool listed_ = false;
+};
+
+// ---- DEM runs of the build (steps 3 and 4) ------------------------------------------------------------
+
+using PlaneWall = boundary::PlaneWall<contact::Linear>;
+using SideWall = boundary::CylinderWall<contact::Linear>;
+
+/// Calls f(walls...) with the fixed walls of the mould.
+template <class F>
+decltype(auto) with_walls(const Domain& d, const contact::LinearParams& p, F&& f) {
+  if (d.is_cylinder()) {
+    return f(PlaneWall(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, p, "bottom"),
+             PlaneWall(boundary::Plane{Vec3(0, 0, d.height()), -Vec3::UnitZ()}, p, "top"),
+             SideWall(boundary::CylinderInside{Vec3::Zero(), Vec3::UnitZ(), d.radius()}, p, "side"));
+  }
+  const Vec3 s = d.size();
+  return f(PlaneWall(boundary::Plane{Vec3::Zero(), Vec3::UnitX()}, p, "x0"),
+           PlaneWall(boundary::Plane{Vec3(s.x(), 0, 0), -Vec3::UnitX()}, p, "x1"),
+           PlaneWall(boundary::Plane{Vec3::Zero(), Vec3::UnitY()}, p, "y0"),
+           PlaneWall(boundary::Plane{Vec3(0, s.y(), 0), -Vec3::UnitY()}, p, "y1"),
+           PlaneWall(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, p, "z0"),
+           PlaneWall(boundary::Plane{Vec3(0, 0, s.z()), -Vec3::UnitZ()}, p, "z1"));
+}
+
+/// Stable time step of a run with linear contacts and W walls (header comment: per principal
+/// axis for clumps).
+template <std::size_t W, class Sim>
+double critical_time_step_walls(Sim& sim) {
+  const core::ParticleStore& p = sim.particles();
+  const std::size_t n = p.size();
+  std::vector<double> kt(n, 0.0), kr(n, 0.0), ks(n, 0.0);
+  const auto& cl = sim.template contacts<contact::Linear>();
+  for (std::size_t c = 0; c < cl.size(); ++c) {
+    const contact::ContactStiffness s = contact::Linear::stiffness(sim.template params_of<contact::Linear>(c), cl.state[c]);
+    kt[cl.i[c]] += s.translational, kt[cl.j[c]] += s.translational;
+    ks[cl.i[c]] += s.shear, ks[cl.j[c]] += s.shear;
+  }
+  for (std::size_t i = 0; i < n; ++i) kr[i] = ks[i] * p.radius[i] * p.radius[i];
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (sim.template boundary<I>().add_stiffness(p, kt, kr), ...);
+  }(std::make_index_sequence<W>{});
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.fixed[i] != core::kFree) continue;
+    if (kt[i] > 0) dt = std::min(dt, std::sqrt(p.inertial_mass(i) / kt[i]));
+    if (kr[i] > 0) dt = std::min(dt, std::sqrt(p.density_scale[i] * p.inertia[i] / kr[i]));
+  }
+  const core::ClumpStore& c = p.clumps;
+  for (std::size_t b = 0; b < c.size(); ++b) {
+    const core::RigidBody& rb = c.body[b];
+    const Mat3 axes = rb.orientation.toRotationMatrix();
+    double k_t = 0.0;
+    Vec3 k_r = Vec3::Zero();
+    for (std::uint32_t k = 0; k < c.pebble_count[b]; ++k) {
+      const std::size_t i = c.first_pebble[b] + k;
+      if (kt[i] <= 0) continue;
+      k_t += kt[i];
+      const Vec3 d = p.position(i) - rb.position;
+      for (int a = 0; a < 3; ++a) {
+        // A force on the pebble surface has a lever about axis a of at most its centre's
+        // distance from the axis plus its radius.
+        const double lever = axes.col(a).cross(d).norm() + p.radius[i];
+        k_r[a] += (kt[i] + ks[i]) * lever * lever;
+      }
+    }
+    if (k_t > 0) dt = std::min(dt, std::sqrt(rb.mass / k_t));
+    for (int a = 0; a < 3; ++a)
+      if (k_r[a] > 0) dt = std::min(dt, std::sqrt(rb.principal_inertia[a] / k_r[a]));
+  }
+  return dt;
+}
+
+struct ForceBalance {
+  double ratio = 0.0;        ///< mean |ΣF| over free bodies / mean |F| over contacts
+  double mean_stress = 0.0;  ///< [Pa], compression positive
+  std::size_t contacts = 0;
+};
+
+/// The unbalanced-force ratio (header comment) and the Love–Weber mean stress after a step.
+template <class Sim>
+ForceBalance force_balance(const Sim& sim, double volume) {
+  const core::ParticleStore& p = sim.particles();
+  double unbalanced = 0.0;
+  std::size_t bodies = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i] != core::kFree) continue;
+    unbalanced += p.force(i).norm();
+    ++bodies;
+  }
+  for (std::size_t b = 0; b < p.clumps.size(); ++b) {
+    if (p.clumps.fixed[b]) continue;
+    unbalanced += p.clumps.force[b].norm();
+    ++bodies;
+  }
+  const auto& cl = sim.template contacts<contact::Linear>();
+  double total = 0.0, virial = 0.0;
+  ForceBalance out;
+  for (std::size_t c = 0; c < cl.size(); ++c) {
+    const contact::LinearState& s = cl.state[c];
+    if (!s.active) continue;
+    const Vec3 f = s.normal_force * s.normal + s.shear_force;  // on piece 2
+    total += f.norm();
+    virial += f.dot(p.position(cl.j[c]) - p.position(cl.i[c]));
+    ++out.contacts;
+  }
+  const double mean_unbalanced = bodies ? unbalanced / static_cast<double>(bodies) : 0.0;
+  const double mean_contact = out.contacts ? total / static_cast<double>(out.contacts) : 0.0;
+  out.ratio = mean_contact > 0 ? mean_unbalanced / mean_contact : (mean_unbalanced > 0 ? 1.0 : 0.0);
+  out.mean_stress = virial / (3.0 * volume);
+  return out;
+}
+
+struct DemOutcome {
+  core::ParticleStore store;
+  std::uint64_t steps = 0;
+  double dt = 0.0;
+  ForceBalance balance;
+};
+
+/// Runs the store with fixed walls until done(sim, balance) or max_steps, checking every
+/// `interval` steps, with dt = safety·estimate (first step: `dt0`).
+template <class Done>
+DemOutcome run_dem(core::ParticleStore store, const Domain& domain, const EquilibrationSpec& e, std::uint64_t max_steps,
+                   double dt0, Done&& done) {
+  contact::LinearParams lp;
+  lp.effective_modulus = e.effective_modulus;
+  lp.stiffness_ratio = e.stiffness_ratio;
+  lp.friction = e.friction;
+  lp.normal_damping_ratio = e.damping_ratio;
+  lp.shear_damping_ratio = e.damping_ratio;
+  core::GroupTable<contact::Linear> table(phase_names());
+  for (std::uint16_t a = 0; a < 3; ++a)
+    for (std::uint16_t b = a; b < 3; ++b) table.set_unbonded<contact::Linear>(a, b, lp);
+  double r_min = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < store.size(); ++i) r_min = std::min(r_min, store.radius[i]);
+  return with_walls(domain, lp, [&](auto... walls) {
+    constexpr std::size_t W = sizeof...(walls);
+    using Sim = Simulation<ContactLaws<contact::Linear>, integrator::CentralDifference, decltype(walls)...>;
+    Sim sim(std::move(store), table, integrator::CentralDifference{e.local_damping}, std::move(walls)...);
+    sim.options().check_time_step = false;  // own per-axis estimate (header comment)
+    sim.options().skin = 0.25 * r_min;
+    DemOutcome out;
+    double dt = dt0;
+    out.dt = dt;
+    sim.step(dt);
+    ++out.steps;
+    for (;;) {
+      const double crit = critical_time_step_walls<W>(sim);
+      if (std::isfinite(crit)) dt = e.time_step_safety * crit;
+      out.dt = dt;
+      out.balance = force_balance(sim, domain.volume());
+      if (out.steps >= max_steps || done(sim, out.balance)) break;
+      const std::uint64_t chunk = std::min<std::uint64_t>(static_cast<std::uint64_t>(e.check_interval), max_steps - out.steps);
+      for (std::uint64_t k = 0; k < chunk; ++k) sim.step(dt);
+      out.steps += chunk;
+    }
+    out.store = std::move(sim.particles());
+    return out;
+  });
+}
+
+}  // namespace builder_detail
+
+/// Builds a specimen step by step (header comment). build() runs every step; the step functions
+/// are public so that tests can look at the state between steps.
+class SpecimenBuilder {
+ public:
+  using Aggregate = builder_detail::Aggregate;
+  using Fiber = builder_detail::Fiber;
+
+  explicit SpecimenBuilder(SpecimenSpec spec, BuildOptions options = {})
+      : spec_(std::move(spec)), options_(options), domain_(spec_.domain) {
+    spec_.validate();
+    start_ = std::chrono::steady_clock::now();
+  }
+
+  const SpecimenSpec& spec() const { return spec_; }
+  const std::vector<Aggregate>& aggregates() const { return aggregates_; }
+  const std::vector<Fiber>& fibers() const { return fibers_; }
+  const std::vector<Sphere>& matrix() const { return matrix_; }
+  const std::vector<builder_detail::UnitAggregate>& unit_aggregates() const { return units_; }
+  const SpecimenReport& report() const { return report_; }
+
+  /// All seven steps.
+  Specimen build() {
+    prepare_templates();
+    if (spec_.fiber.placement == FiberPlacement::after_aggregates) {
+      place_aggregates();
+      place_fibers();
+    } else {
+      place_fibers();
+      place_aggregates();
+    }
+    settle_inclusions();
+    place_matrix();
+    equilibrate();
+    return finish();
+  }
+
+  /// Templates and their pebble fills, once each at unit size.
+  void prepare_templates() {
+    const auto t0 = now();
+    units_.clear();
+    if (spec_.aggregate.volume_fraction > 0) {
+      templates_.emplace(make_templates(spec_));
+      for (std::size_t k = 0; k < templates_->size(); ++k) {
+        const Polyhedron& poly = (*templates_)[k].polyhedron();
+        const PebbleFill fill = fill_with_pebbles(poly, spec_.aggregate.pebble_fill);
+        builder_detail::UnitAggregate u;
+        u.shape = builder_detail::convex_shape(poly);
+        u.clump = principal_clump(fill);
+        u.union_volume = fill.properties.volume;
+        u.polyhedron_volume = poly.volume();
+        u.inscribed = -poly.max_plane_distance(poly.centroid());
+        u.protrusion = std::max(0.0, fill.max_protrusion);
+        // How far the surface reaches outside the pebbles: the deepest scallop, sampled on a
+        // barycentric grid of every face (corners and edges included).
+        for (const auto& f : poly.faces()) {
+          constexpr int k = 8;
+          for (int i = 0; i <= k; ++i)
+            for (int j = 0; i + j <= k; ++j) {
+              const Vec3 x = (poly.vertices()[f[0]] * (k - i - j) + poly.vertices()[f[1]] * i + poly.vertices()[f[2]] * j) / k;
+              double d = std::numeric_limits<double>::infinity();
+              for (const Sphere& sp : fill.pebbles) d = std::min(d, (x - sp.center).norm() - sp.radius);
+              u.surface_gap = std::max(u.surface_gap, d);
+            }
+        }
+        u.pebble_count = fill.pebbles.size();
+        u.volume_ratio = fill.volume_ratio;
+        for (const Sphere& s : fill.pebbles) u.reach = std::max(u.reach, (s.center - poly.centroid()).norm() + s.radius);
+        units_.push_back(std::move(u));
+      }
+    }
+    stage("templates", t0);
+  }
+
+  /// Step 1.
+  void place_aggregates() {
+    using namespace builder_detail;
+    const auto t0 = now();
+    aggregates_.clear();
+    const double target = spec_.aggregate.volume_fraction * domain_.volume();
+    if (target <= 0) return stage("aggregates", t0);
+    if (units_.empty()) prepare_templates();
+    const Gradation gradation(spec_.aggregate.sieve_curve, "aggregate.sieve_curve.");
+    Rng rng(derive_seed(spec_.seed, kAggregateStream));
+    std::vector<AggregatePlacement> list = templates_->draw_for_volume(rng, gradation, target);
+    // The templates' union volumes differ from the mean the sizes were drawn for: correct the
+    // total with aggregates of the finest class, sized so as not to overshoot, until the
+    // remainder is below half the smallest aggregate (then the closer of stopping or one more).
+    auto union_volume = [&](const AggregatePlacement& a) {
+      return units_[a.template_index].union_volume * a.sieve_size * a.sieve_size * a.sieve_size;
+    };
+    double total = 0.0;
+    for (const AggregatePlacement& a : list) total += union_volume(a);
+    const double d_min = gradation.min_size();
+    const double fine_fraction = gradation.mass_fraction_below(spec_.aggregate.sieve_curve[1].size);
+    while (total > target && !list.empty()) {  // too much: drop the smallest while that is closer
+      const double v = union_volume(list.back());
+      if (std::abs(total - v - target) >= std::abs(total - target)) break;
+      total -= v;
+      list.pop_back();
+    }
+    for (int guard = 0; total < target && guard < 100000; ++guard) {
+      AggregatePlacement a = templates_->draw(rng, d_min);
+      const double unit = units_[a.template_index].union_volume;
+      const double d_drawn = gradation.size_at_mass_fraction(uniform01(rng) * fine_fraction);
+      const double d_fit = std::cbrt((target - total) / unit);
+      if (d_fit < d_min) {  // the remainder is smaller than any aggregate
+        if (target - total > 0.5 * unit * d_min * d_min * d_min) {
+          a.sieve_size = d_min;
+          list.push_back(a);
+          total += union_volume(a);
+        }
+        break;
+      }
+      a.sieve_size = std::min(d_drawn, d_fit);
+      list.push_back(a);
+      total += union_volume(a);
+    }
+    std::stable_sort(list.begin(), list.end(),
+                     [](const AggregatePlacement& x, const AggregatePlacement& y) { return x.sieve_size > y.sieve_size; });
+
+    Rng pos(derive_seed(spec_.seed, kPositionStream));
+    rebuild_inclusion_grids();  // the fibres, if they came first
+    double reach_max = 0.0;
+    for (const AggregatePlacement& a : list)
+      reach_max = std::max(reach_max, a.sieve_size * std::max(units_[a.template_index].shape.bounding_radius,
+                                                             units_[a.template_index].reach));
+    SphereGrid grid(domain_.box(), std::max(reach_max, 1e-6));
+    const double gap = spec_.aggregate.min_gap;
+    double inscribed_min = 1e300, inscribed_max = 0.0;
+    for (const UnitAggregate& u : units_)
+      inscribed_min = std::min(inscribed_min, u.inscribed), inscribed_max = std::max(inscribed_max, u.inscribed);
+    double h = 0.5 * list.back().sieve_size * inscribed_min;
+    const Eigen::AlignedBox3d box = domain_.box();
+    while (box.volume() / (h * h * h) > 8e6) h *= 1.26;  // bound the field's memory
+    FreeSpace free(box, h);
+    // Fibre balls (placed first) are taken space too; a centroid needs its inscribed radius from
+    // them, so they enter with their radius less the gap that may_fit adds for aggregates.
+    for (const Vec3& c : fiber_balls_)
+      free.add_ball(c, spec_.fiber.ball_radius - gap, list.front().sieve_size * inscribed_max + gap);
+    double placed_volume = 0.0;
+    const long long cheap_cap = 1000LL * spec_.aggregate.max_attempts;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const AggregatePlacement& a = list[k];
+      const UnitAggregate& u = units_[a.template_index];
+      const double margin = std::min(a.sieve_size * u.inscribed, 0.49 * spec_.domain.smallest_dimension());
+      const double clearance = a.sieve_size * u.inscribed + gap;
+      bool done = false;
+      long long cheap = 0;
+      for (int attempt = 0; attempt < spec_.aggregate.max_attempts && !done && cheap < cheap_cap;) {
+        AggregatePlacement c = a;
+        c.position = domain_.sample(pos, margin);
+        if (!free.may_fit(c.position, clearance)) {
+          ++cheap;
+          continue;
+        }
+        ++attempt;
+        Aggregate g = make_aggregate(u, c);
+        if (!inside_mould(g)) continue;
+        const bool blocked = grid.any(g.shape.center, g.reach + gap, [&](std::uint32_t id) {
+          const Aggregate& o = aggregates_[id];
+          if ((o.shape.center - g.shape.center).norm() >= o.reach + g.reach + gap) return false;
+          if (!separated(g.shape, o.shape, gap)) return true;
+          // Pebbles protrude past the faces by up to t; check them when the gap does not cover it.
+          const double t = a.sieve_size * u.protrusion + o.placement.sieve_size * units_[o.placement.template_index].protrusion;
+          return gap < t + 1e-12 && pebbles_touch(g, o);
+        });
+        if (blocked || !clear_of_fibers(g, u, c)) continue;
+        grid.insert(static_cast<std::uint32_t>(aggregates_.size()), g.shape.center, g.reach);
+        // Later aggregates are no larger, so their clearance is at most this reach.
+        free.add((*templates_)[c.template_index].polyhedron(), c, a.sieve_size * u.shape.bounding_radius,
+                 a.sieve_size * inscribed_max + gap);
+        placed_volume += g.union_volume;
+        aggregates_.push_back(std::move(g));
+        done = true;
+      }
+      if (!done) {
+        throw InputError("aggregate.volume_fraction " + detail::format_value(spec_.aggregate.volume_fraction) +
+                         " cannot be reached: aggregate " + std::to_string(k + 1) + " of " + std::to_string(list.size()) +
+                         " (sieve size " + detail::format_value(a.sieve_size) + " m) found no free place in " +
+                         std::to_string(spec_.aggregate.max_attempts) + " random positions (fraction placed " +
+                         detail::format_value(placed_volume / domain_.volume()) +
+                         "); lower the fraction, widen the sieve curve, or reduce aggregate.min_gap");
+      }
+      if (options_.progress && (k + 1) % 50 == 0)
+        std::fprintf(stderr, "  aggregates: %zu/%zu placed\n", k + 1, list.size());
+    }
+    stage("aggregates", t0);
+  }
+
+  /// Step 2.
+  void place_fibers() {
+    const auto t0 = now();
+    fibers_.clear();
+    fiber_rng_.seed(derive_seed(spec_.seed, kFiberStream));
+    const FiberSpec& f = spec_.fiber;
+    target_fibers_ = f.volume_fraction > 0
+                         ? static_cast<std::size_t>(std::llround(f.volume_fraction * domain_.volume() / f.fiber_volume()))
+                         : 0;
+    if (target_fibers_ == 0) return stage("fibers", t0);
+    fiber_template_ = fiber_clump_template(FiberGeometry::from(f), f.density);
+    fiber_local_ = local_centres();
+    rebuild_inclusion_grids();
+    add_fibers(target_fibers_, f.initial_overlap_ratio * f.ball_radius);
+    stage("fibers", t0);
+  }
+
+  /// Step 3.
+  void settle_inclusions() {
+    using namespace builder_detail;
+    const auto t0 = now();
+    const FiberSpec& f = spec_.fiber;
+    const EquilibrationSpec& e = spec_.equilibration;
+    const double tol = e.fiber_overlap_tolerance * f.ball_radius;
+    if (!fibers_.empty() && e.settle_max_steps > 0 && max_fiber_overlap() > tol) {
+      core::ParticleStore store = make_store(false);
+      const DemOutcome out = run_dem(std::move(store), domain_, e, static_cast<std::uint64_t>(e.settle_max_steps),
+                                     first_time_step(), [&](const auto& sim, const ForceBalance&) {
+                                       return max_fiber_contact_overlap(sim) <= tol;
+                                     });
+      report_.settle_steps = out.steps;
+      read_back(out.store, false);
+      progress("settled aggregates and fibres in " + std::to_string(out.steps) + " steps");
+    }
+    // Fibres that still overlap an aggregate or another fibre, or sit inside an aggregate, go;
+    // new ones with that tolerance as the limit take their place.
+    rebuild_inclusion_grids();
+    std::vector<char> keep(fibers_.size(), 1);
+    const double r = f.ball_radius;
+    for (std::size_t k = 0; k < fibers_.size(); ++k) {
+      for (const Vec3& c : fibers_[k].balls) {
+        const bool bad = ball_in_aggregate(c) || pebble_overlap(c, r) > tol ||
+                         fiber_grid_.any(c, r, [&](std::uint32_t id) {
+                           const std::uint32_t o = fiber_owner_[id];
+                           return o < k && keep[o] && 2.0 * r - (c - fiber_balls_[id]).norm() > tol;
+                         });
+        if (bad) {
+          keep[k] = 0;
+          break;
+        }
+      }
+    }
+    std::vector<Fiber> kept;
+    for (std::size_t k = 0; k < fibers_.size(); ++k) {
+      if (keep[k]) kept.push_back(std::move(fibers_[k]));
+      else ++report_.fibers_deleted;
+    }
+    fibers_ = std::move(kept);
+    rebuild_inclusion_grids();
+    if (fibers_.size() < target_fibers_) {
+      report_.fibers_replaced = target_fibers_ - fibers_.size();
+      add_fibers(target_fibers_ - fibers_.size(), tol);
+    }
+    stage("settle", t0);
+  }
+
+  /// Step 4, first half: radii at the target porosity, random positions, geometric packing
+  /// (growth, then the radius scale that brings the locked-in stress to the target within the
+  /// porosity window).
+  void place_matrix() {
+    using namespace builder_detail;
+    const auto t0 = now();
+    matrix_.clear();
+    const MatrixSpec& m = spec_.matrix;
+    const EquilibrationSpec& e = spec_.equilibration;
+    const double space = matrix_space();
+    const double target = (1.0 - m.target_porosity) * space;
+    Rng rng(derive_seed(spec_.seed, kMatrixStream));
+    const UniformRadius radius = m.radius();
+    std::vector<double> r;
+    double total = 0.0;
+    for (;;) {  // the count whose volume is closest to the target
+      const double ri = radius.sample(rng);
+      const double v = 4.0 / 3.0 * std::numbers::pi * ri * ri * ri;
+      if (total + v > target && std::abs(total + v - target) >= std::abs(total - target)) break;
+      r.push_back(ri);
+      total += v;
+      if (total >= target) break;
+    }
+    // Initial positions at the reduced radius s₀·r: a solids fraction of about 0.3 where they start.
+    const double fill = total / space;
+    const double s0 = std::min(0.95, std::cbrt(0.3 / std::max(fill, 1e-9)));
+    rebuild_inclusion_grids();
+    std::vector<Vec3> x;
+    x.reserve(r.size());
+    for (double ri : r) {
+      Vec3 c;
+      for (int attempt = 0;; ++attempt) {
+        c = domain_.sample(rng, s0 * ri);
+        if (!ball_in_aggregate(c) && !inside_fiber_ball(c)) break;
+        if (attempt > 100000) throw SimulationError("matrix: no free place for a matrix ball (the inclusions fill the mould)");
+      }
+      x.push_back(c);
+    }
+    StaticPacker packer(domain_, e.effective_modulus);
+    for (const Aggregate& g : aggregates_) {
+      const UnitAggregate& u = units_[g.placement.template_index];
+      // Free, with the margin that keeps their polyhedra apart (holding them instead jams the
+      // matrix looser and traps balls in the narrow voids between them).
+      packer.add_clump(aggregate_clump_template(u, g.placement.sieve_size, spec_.aggregate.density),
+                       clump_position(u, g.placement), clump_orientation(u, g.placement), false,
+                       g.placement.sieve_size * u.surface_gap);
+    }
+    for (const Fiber& f : fibers_)
+      packer.add_clump(fiber_template_, f.position, (f.rotation * fiber_template_.principal.orientation).normalized());
+    const std::size_t first_ball = packer.body_count();
+    for (std::size_t i = 0; i < r.size(); ++i) packer.add_ball(x[i], r[i], m.density);
+    int iterations = 0;
+    StaticPacker::Result res;
+    auto at = [&](double s, double tol, int max_iterations) {
+      packer.set_scale(s);
+      res = packer.minimize(tol, max_iterations);
+      iterations += res.iterations;
+      return res.pressure;
+    };
+    for (int k = 1; k < e.packing_stages; ++k)
+      at(s0 + (1.0 - s0) * k / e.packing_stages, std::min(0.1, 10 * e.packing_force_ratio), e.packing_stage_iterations);
+    // At full size, with the radius servo toward the target stress inside the porosity window.
+    StaticPacker::PressureControl control;
+    const bool servo = e.target_stress > 0 && m.porosity_tolerance > 0 && !r.empty();
+    if (servo) {
+      const double solid = total / space;  // 1 − n at s = 1
+      control.target = e.target_stress;
+      control.s_min = std::cbrt((1.0 - std::min(1.0, m.target_porosity + m.porosity_tolerance)) / solid);
+      control.s_max = std::cbrt((1.0 - std::max(0.0, m.target_porosity - m.porosity_tolerance)) / solid);
+      // Measured on dense packings of these balls: dp/ds ≈ 0.56 E* (p from 10 to 40 MPa when the
+      // porosity falls from 0.39 to 0.38 at E* = 10 GPa); the servo steps by its inverse.
+      control.gain = 1.0 / (0.56 * e.effective_modulus);
+    }
+    packer.set_scale(1.0);
+    res = packer.minimize(e.packing_force_ratio, e.packing_max_iterations, servo ? &control : nullptr);
+    iterations += res.iterations;
+    if (servo) {
+      const double miss = res.pressure - control.target;
+      report_.porosity_window_reached = std::abs(miss) > control.tolerance * control.target &&
+                                        (miss > 0 ? packer.scale() <= control.s_min : packer.scale() >= control.s_max);
+    }
+    const double s_final = packer.scale();
+    report_.radius_scale = packer.scale();
+    report_.packing_sweeps = static_cast<std::size_t>(iterations);
+    report_.packing_max_overlap = res.max_overlap;
+    report_.packing_pressure = res.pressure;
+    report_.packing_force_ratio = res.ratio;
+    (void)s_final;
+    // The relaxed state: clump poses back into the aggregates and fibres, and the matrix balls.
+    for (std::size_t k = 0; k < aggregates_.size(); ++k) {
+      const UnitAggregate& u = units_[aggregates_[k].placement.template_index];
+      aggregates_[k] =
+          make_aggregate(u, placement_from_clump(u, aggregates_[k].placement, packer.position(k), packer.orientation(k)));
+    }
+    for (std::size_t k = 0; k < fibers_.size(); ++k) {
+      Fiber& f = fibers_[k];
+      f.position = packer.position(aggregates_.size() + k);
+      f.rotation = (packer.orientation(aggregates_.size() + k) * fiber_template_.principal.orientation.conjugate()).normalized();
+      const Mat3 rot = f.rotation.toRotationMatrix();
+      f.balls.clear();
+      for (const Vec3& c : fiber_local_) f.balls.push_back(f.position + rot * c);
+    }
+    for (std::size_t i = 0; i < r.size(); ++i)
+      matrix_.push_back({packer.position(first_ball + i), packer.ball_radius(first_ball + i)});
+    progress("packed " + std::to_string(r.size()) + " matrix balls in " + std::to_string(iterations) +
+             " iterations: radius scale " + detail::format_value(packer.scale()) + ", pressure " +
+             detail::format_value(res.pressure) + " Pa, ratio " + detail::format_value(res.ratio) + ", max overlap " +
+             detail::format_value(res.max_overlap) + " of r");
+    stage("matrix_packing", t0);
+  }
+
+  /// Step 4, second half: the DEM run to equilibrium, then deletion of balls inside inclusions.
+  void equilibrate() {
+    using namespace builder_detail;
+    const auto t0 = now();
+    const EquilibrationSpec& e = spec_.equilibration;
+    report_.unbalanced_force_ratio_target = e.unbalanced_force_ratio;
+    if (!matrix_.empty() && e.max_steps > 0) {
+      core::ParticleStore store = make_store(true);
+      std::uint64_t last = 0;
+      const auto t_run = now();
+      const DemOutcome out = run_dem(std::move(store), domain_, e, static_cast<std::uint64_t>(e.max_steps),
+                                     first_time_step(), [&](const auto& sim, const ForceBalance& b) {
+                                       if (options_.progress && sim.step_count() - last >= 2000) {
+                                         last = sim.step_count();
+                                         std::fprintf(stderr, "  equilibration: step %llu, ratio %.3g, %.1f s\n",
+                                                      static_cast<unsigned long long>(last), b.ratio, seconds_since(t_run));
+                                       }
+                                       return b.ratio < e.unbalanced_force_ratio;
+                                     });
+      report_.equilibration_steps = out.steps;
+      report_.equilibration_time_step = out.dt;
+      report_.unbalanced_force_ratio = out.balance.ratio;
+      report_.mean_stress = out.balance.mean_stress;
+      report_.equilibrium_reached = out.balance.ratio < e.unbalanced_force_ratio;
+      read_back(out.store, true);
+      progress("equilibrated in " + std::to_string(out.steps) + " steps, ratio " +
+               detail::format_value(out.balance.ratio));
+    }
+    // Balls whose centre ended inside an aggregate or a fibre ball are deleted (SEED-SUMMARY §4.4).
+    rebuild_inclusion_grids();
+    std::vector<Sphere> kept;
+    for (const Sphere& s : matrix_) {
+      if (ball_in_aggregate(s.center) || inside_fiber_ball(s.center)) ++report_.matrix_balls_deleted;
+      else kept.push_back(s);
+    }
+    matrix_ = std::move(kept);
+    stage("equilibration", t0);
+  }
+
+  /// Steps 5–7 and the report.
+  Specimen finish() {
+    const auto t0 = now();
+    Specimen s;
+    s.spec = spec_;
+    core::ParticleStore& p = s.particles;
+    const FiberSpec& f = spec_.fiber;
+    std::int32_t label = 0;
+    for (std::size_t k = 0; k < aggregates_.size(); ++k) {
+      const Aggregate& g = aggregates_[k];
+      const builder_detail::UnitAggregate& u = units_[g.placement.template_index];
+      const std::size_t clump = p.add_clump(
+          builder_detail::aggregate_clump_template(u, g.placement.sieve_size, spec_.aggregate.density),
+          builder_detail::clump_position(u, g.placement), builder_detail::clump_orientation(u, g.placement),
+          kAggregatePhase);
+      AggregateRecord rec;
+      rec.template_index = static_cast<std::uint32_t>(g.placement.template_index);
+      rec.clump = static_cast<std::uint32_t>(clump);
+      rec.sieve_size = g.placement.sieve_size;
+      const Quat& q = g.placement.orientation;
+      rec.orientation[0] = q.w(), rec.orientation[1] = q.x(), rec.orientation[2] = q.y(), rec.orientation[3] = q.z();
+      for (int d = 0; d < 3; ++d) rec.position[d] = g.placement.position[d];
+      s.aggregates.push_back(rec);
+      for (std::size_t i = s.body.size(); i < p.size(); ++i) s.body.push_back(label), s.fiber.push_back(-1);
+      ++label;
+    }
+    // Step 6: fibres as rigid clumps, then dissolved into free balls (flexible clusters) from the
+    // last to the first, so no clump index moves; their links are bonded below.
+    std::vector<std::size_t> fiber_clumps;
+    for (std::size_t k = 0; k < fibers_.size(); ++k) {
+      const std::size_t first = p.size();
+      fiber_clumps.push_back(p.add_clump(fiber_template_, fibers_[k].position, fibers_[k].rotation, kFiberPhase));
+      s.fibers.push_back({static_cast<std::uint32_t>(first), static_cast<std::uint32_t>(p.size() - first)});
+      for (std::size_t i = first; i < p.size(); ++i) s.body.push_back(label), s.fiber.push_back(static_cast<std::int32_t>(k));
+      ++label;
+    }
+    for (std::size_t k = fiber_clumps.size(); k-- > 0;) p.dissolve_clump(fiber_clumps[k], f.density);
+    // Step 5: each matrix ball a body of its own.
+    for (const Sphere& m : matrix_) {
+      core::BallSpec b;
+      b.position = m.center;
+      b.radius = m.radius;
+      b.density = spec_.matrix.density;
+      b.phase = kMatrixPhase;
+      p.add_ball(b);
+      s.body.push_back(label++), s.fiber.push_back(-1);
+    }
+    // Step 7: bonds and contacts by group.
+    group(s);
+    stage("grouping", t0);
+    fill_report(s);
+    s.report = report_;
+    return s;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  static Clock::time_point now() { return Clock::now(); }
+  static double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(now() - t).count(); }
+  void stage(const std::string& name, Clock::time_point t0) {
+    const double s = seconds_since(t0);
+    report_.stage_times.push_back({name, s});
+    progress(name + " done in " + detail::format_value(s) + " s");
+  }
+  void progress(const std::string& what) const {
+    if (options_.progress) std::fprintf(stderr, "build_specimen: %s\n", what.c_str());
+  }
+
+  // ---- inclusion tests ----------------------------------------------------------------------------
+
+  bool inside_mould(const Aggregate& g) const {
+    if (domain_.contains(g.shape.center, g.reach)) return true;
+    for (const Vec3& v : g.shape.vertices)
+      if (!domain_.contains_point(v)) return false;
+    for (const Sphere& s : g.pebbles)
+      if (!domain_.contains(s.center, s.radius)) return false;
+    return true;
+  }
+  static bool pebbles_touch(const Aggregate& a, const Aggregate& b) {
+    for (const Sphere& p : a.pebbles) {
+      if ((p.center - b.shape.center).norm() > p.radius + b.reach) continue;
+      for (const Sphere& q : b.pebbles)
+        if ((p.center - q.center).norm() < p.radius + q.radius) return true;
+    }
+    return false;
+  }
+
+  /// No fibre ball within r_f + protrusion of the aggregate's polyhedron, so no pebble touches a
+  /// fibre (fibres placed first).
+  bool clear_of_fibers(const Aggregate& g, const builder_detail::UnitAggregate& u, const AggregatePlacement& a) const {
+    if (fiber_balls_.empty()) return true;
+    const double r = spec_.fiber.ball_radius, need = r + a.sieve_size * u.protrusion;
+    const Polyhedron& unit = (*templates_)[a.template_index].polyhedron();
+    const Mat3 rt = a.orientation.toRotationMatrix().transpose();
+    return !fiber_grid_.any(g.shape.center, g.reach + need, [&](std::uint32_t id) {
+      const Vec3& x = fiber_balls_[id];
+      if ((x - g.shape.center).norm() >= g.reach + need) return false;
+      const double plane = g.shape.max_plane_distance(x);  // ≤ the distance to the polyhedron
+      if (plane >= need) return false;
+      if (plane < 0) return true;
+      return a.sieve_size * unit.signed_distance(rt * (x - a.position) / a.sieve_size) < need;
+    });
+  }
+
+  /// Grids of the current aggregates (bounding spheres), their pebbles, and the fibre balls.
+  void rebuild_inclusion_grids() {
+    const Eigen::AlignedBox3d box = domain_.box();
+    double reach = 1e-6, pebble = 1e-6;
+    for (const Aggregate& g : aggregates_) {
+      reach = std::max(reach, g.reach);
+      for (const Sphere& s : g.pebbles) pebble = std::max(pebble, s.radius);
+    }
+    aggregate_grid_.reset(box, reach);
+    const double small = std::max({spec_.matrix.max_radius, spec_.fiber.ball_radius, 0.25 * pebble});
+    pebble_grid_.reset(box, 2.0 * small);
+    fiber_grid_.reset(box, 2.0 * std::max(spec_.fiber.ball_radius, spec_.matrix.max_radius));
+    pebbles_.clear();
+    for (std::size_t k = 0; k < aggregates_.size(); ++k) {
+      const Aggregate& g = aggregates_[k];
+      aggregate_grid_.insert(static_cast<std::uint32_t>(k), g.shape.center, g.reach);
+      for (const Sphere& s : g.pebbles) {
+        pebble_grid_.insert(static_cast<std::uint32_t>(pebbles_.size()), s.center, s.radius);
+        pebbles_.push_back(s);
+      }
+    }
+    fiber_balls_.clear();
+    fiber_owner_.clear();
+    for (std::size_t k = 0; k < fibers_.size(); ++k) insert_fiber_balls(k);
+  }
+  void insert_fiber_balls(std::size_t k) {
+    for (const Vec3& c : fibers_[k].balls) {
+      fiber_grid_.insert(static_cast<std::uint32_t>(fiber_balls_.size()), c, spec_.fiber.ball_radius);
+      fiber_balls_.push_back(c);
+      fiber_owner_.push_back(static_cast<std::uint32_t>(k));
+    }
+  }
+  /// Centre inside an aggregate polyhedron.
+  bool ball_in_aggregate(const Vec3& c) const {
+    return aggregate_grid_.any(c, 0.0, [&](std::uint32_t id) {
+      const Aggregate& g = aggregates_[id];
+      return (c - g.shape.center).norm() < g.shape.bounding_radius && g.shape.max_plane_distance(c) < 0.0;
+    });
+  }
+  /// Deepest overlap of the ball (c, r) with an aggregate pebble [m] (≤ 0: none).
+  double pebble_overlap(const Vec3& c, double r) const {
+    double worst = -std::numeric_limits<double>::infinity();
+    pebble_grid_.each(c, r, [&](std::uint32_t id) {
+      worst = std::max(worst, r + pebbles_[id].radius - (c - pebbles_[id].center).norm());
+    });
+    return worst;
+  }
+  bool inside_fiber_ball(const Vec3& c) const {
+    const double r = spec_.fiber.ball_radius;
+    return fiber_grid_.any(c, r, [&](std::uint32_t id) { return (c - fiber_balls_[id]).norm() < r; });
+  }
+  /// Largest overlap of any fibre ball with an aggregate pebble or a ball of another fibre [m].
+  double max_fiber_overlap() const {
+    double worst = 0.0;
+    const double r = spec_.fiber.ball_radius;
+    for (std::size_t b = 0; b < fiber_balls_.size(); ++b) {
+      const Vec3& c = fiber_balls_[b];
+      worst = std::max(worst, pebble_overlap(c, r));
+      fiber_grid_.each(c, r, [&](std::uint32_t id) {
+        if (fiber_owner_[id] != fiber_owner_[b]) worst = std::max(worst, 2.0 * r - (c - fiber_balls_[id]).norm());
+      });
+    }
+    return worst;
+  }
+  /// Largest overlap of a fibre ball with anything in a DEM run's contacts [m].
+  template <class Sim>
+  static double max_fiber_contact_overlap(const Sim& sim) {
+    const core::ParticleStore& p = sim.particles();
+    const auto& cl = sim.template contacts<contact::Linear>();
+    double worst = 0.0;
+    for (std::size_t c = 0; c < cl.size(); ++c) {
+      const std::uint32_t i = cl.i[c], j = cl.j[c];
+      if (p.phase[i] != kFiberPhase && p.phase[j] != kFiberPhase) continue;
+      worst = std::max(worst, p.radius[i] + p.radius[j] - (p.position(i) - p.position(j)).norm());
+    }
+    return worst;
+  }
+
+  // ---- fibres ------------------------------------------------------------------------------------
+
+  /// Ball centres of the fibre template in its frame, relative to the clump's centre of mass
+  /// (add_clump puts ball k at x + R·(c_k − x_cm)).
+  std::vector<Vec3> local_centres() const {
+    std::vector<Vec3> c = fiber_ball_centers(FiberGeometry::from(spec_.fiber));
+    for (Vec3& v : c) v -= fiber_template_.properties.centroid;
+    return c;
+  }
+
+  /// Places `count` more fibres, each with overlaps ≤ max_overlap (step 2 header comment).
+  void add_fibers(std::size_t count, double max_overlap) {
+    const FiberSpec& f = spec_.fiber;
+    const double r = f.ball_radius;
+    for (std::size_t n = 0; n < count; ++n) {
+      const Vec3 u = sample_fiber_direction(fiber_rng_, f);
+      const Quat q = fiber_rotation(u, 2.0 * std::numbers::pi * uniform01(fiber_rng_));
+      const Mat3 rot = q.toRotationMatrix();
+      std::vector<Vec3> offsets;
+      offsets.reserve(fiber_local_.size());
+      for (const Vec3& c : fiber_local_) offsets.push_back(rot * c);
+      Fiber fib;
+      fib.rotation = q;
+      bool done = false;
+      for (int attempt = 0; attempt < f.max_attempts && !done; ++attempt) {
+        const Vec3 x = domain_.sample(fiber_rng_, r);
+        bool ok = true;
+        for (const Vec3& o : offsets) {
+          const Vec3 c = x + o;
+          if (!domain_.contains(c, r) || ball_in_aggregate(c) || pebble_overlap(c, r) > max_overlap ||
+              fiber_grid_.any(c, r, [&](std::uint32_t id) { return 2.0 * r - (c - fiber_balls_[id]).norm() > max_overlap; })) {
+            ok = false;
+            break;
+          }
+        }
+        if (!ok) continue;
+        fib.position = x;
+        fib.balls.clear();
+        for (const Vec3& o : offsets) fib.balls.push_back(x + o);
+        fibers_.push_back(fib);
+        insert_fiber_balls(fibers_.size() - 1);
+        done = true;
+      }
+      if (!done) {
+        throw InputError("fiber.volume_fraction " + detail::format_value(f.volume_fraction) +
+                         " cannot be reached: fibre " + std::to_string(fibers_.size() + 1) + " of " +
+                         std::to_string(target_fibers_) + " found no free place in " + std::to_string(f.max_attempts) +
+                         " random positions; lower the fibre or aggregate fraction, or use shorter fibres");
+      }
+    }
+  }
+
+  // ---- DEM stores --------------------------------------------------------------------------------
+
+  /// Aggregates and fibres as clumps (in builder order), then the matrix balls if asked.
+  core::ParticleStore make_store(bool with_matrix) const {
+    core::ParticleStore p;
+    for (const Aggregate& g : aggregates_) {
+      const builder_detail::UnitAggregate& u = units_[g.placement.template_index];
+      p.add_clump(builder_detail::aggregate_clump_template(u, g.placement.sieve_size, spec_.aggregate.density),
+                  builder_detail::clump_position(u, g.placement), builder_detail::clump_orientation(u, g.placement),
+                  kAggregatePhase);
+    }
+    for (const Fiber& f : fibers_) p.add_clump(fiber_template_, f.position, f.rotation, kFiberPhase);
+    if (with_matrix)
+      for (const Sphere& m : matrix_) {
+        core::BallSpec b;
+        b.position = m.center;
+        b.radius = m.radius;
+        b.density = spec_.matrix.density;
+        b.phase = kMatrixPhase;
+        p.add_ball(b);
+      }
+    return p;
+  }
+
+  /// Poses of the clumps (and matrix positions) back from a DEM store made by make_store.
+  void read_back(const core::ParticleStore& p, bool with_matrix) {
+    const core::ClumpStore& c = p.clumps;
+    for (std::size_t k = 0; k < aggregates_.size(); ++k) {
+      const builder_detail::UnitAggregate& u = units_[aggregates_[k].placement.template_index];
+      const AggregatePlacement a =
+          builder_detail::placement_from_clump(u, aggregates_[k].placement, c.body[k].position, c.body[k].orientation);
+      aggregates_[k] = builder_detail::make_aggregate(u, a);
+    }
+    for (std::size_t k = 0; k < fibers_.size(); ++k) {
+      const core::RigidBody& rb = c.body[aggregates_.size() + k];
+      Fiber& f = fibers_[k];
+      f.position = rb.position;
+      f.rotation = (rb.orientation * fiber_template_.principal.orientation.conjugate()).normalized();
+      f.balls.clear();
+      const std::size_t first = c.first_pebble[aggregates_.size() + k];
+      for (std::uint32_t b = 0; b < c.pebble_count[aggregates_.size() + k]; ++b) f.balls.push_back(p.position(first + b));
+    }
+    if (with_matrix) {
+      const std::size_t first = p.size() - matrix_.size();
+      for (std::size_t i = 0; i < matrix_.size(); ++i) matrix_[i].center = p.position(first + i);
+    }
+  }
+
+  /// A safe first step before any contact exists: a tenth of a matrix ball's estimate with 14
+  /// contacts of the stiffest kind (its rotation limits).
+  double first_time_step() const {
+    const EquilibrationSpec& e = spec_.equilibration;
+    const double r = std::min(spec_.matrix.min_radius, spec_.fiber.volume_fraction > 0 ? spec_.fiber.ball_radius : 1e300);
+    const double rho = std::min(spec_.matrix.density, spec_.fiber.density);
+    const double m = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const double d = std::sqrt(1.0 + e.damping_ratio * e.damping_ratio) - e.damping_ratio;
+    const double k = std::numbers::pi * r * e.effective_modulus / (d * d);  // ball on a wall: the stiffest contact
+    return 0.1 * e.time_step_safety * std::sqrt(0.4 * m / (14.0 * k));
+  }
+
+  // ---- matrix packing ------------------------------------------------------------------------------
+
+  double matrix_space() const {
+    double v = domain_.volume();
+    for (const Aggregate& g : aggregates_) v -= g.union_volume;
+    v -= static_cast<double>(fibers_.size() * fiber_local_.size()) * spec_.fiber.ball_volume();
+    return v;
+  }
+
+  // ---- grouping and report ------------------------------------------------------------------------
+
+  /// Step 7: bonds and touching contacts by group, over every pair of particles of different bodies.
+  void group(Specimen& s) {
+    const core::ParticleStore& p = s.particles;
+    const std::size_t n = p.size();
+    const double ratio = spec_.grouping.bond_gap_ratio;
+    const double small = std::max(spec_.matrix.max_radius, spec_.fiber.ball_radius);
+    builder_detail::SphereGrid grid(domain_.box(), 2.0 * small);
+    for (std::size_t i = 0; i < n; ++i) grid.insert(static_cast<std::uint32_t>(i), p.position(i), p.radius[i]);
+    const SpecimenGroups table = io::study_group_table();
+    const std::size_t groups = table.groups().size();
+    std::vector<std::size_t> contacts(groups, 0), bonds(groups, 0);
+    std::vector<std::size_t> matrix_links(n, 0);
+    std::size_t touching = 0, linked = 0, overlap_pairs = 0;
+    double overlap_sum = 0.0, overlap_max = 0.0, pebble_overlap_max = 0.0;
+    std::vector<BondPair> list;
+    auto link = [&](std::size_t i, std::size_t j) {
+      ++linked;
+      if (p.phase[i] == kMatrixPhase) ++matrix_links[i];
+      if (p.phase[j] == kMatrixPhase) ++matrix_links[j];
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 xi = p.position(i);
+      const double ri = p.radius[i];
+      grid.each(xi, ri * (1.0 + ratio), [&](std::uint32_t j) {
+        if (j <= i) return;
+        if (p.body[i] >= 0 && p.body[i] == p.body[j]) return;       // pebbles of one clump
+        if (s.fiber[i] >= 0 && s.fiber[i] == s.fiber[j]) return;    // links of one fibre: below
+        const double rj = p.radius[j], rmin = std::min(ri, rj);
+        const double gap = (p.position(j) - xi).norm() - ri - rj;
+        if (gap > ratio * rmin) return;
+        const std::uint16_t a = p.phase[i], b = p.phase[j];
+        const std::uint32_t g = table.group(a, b);
+        // Bonded groups of Table 1 across bodies: matrix–matrix, matrix–aggregate (ITZ), fibre–matrix.
+        const bool bond = a == kMatrixPhase || b == kMatrixPhase;
+        if (bond) {
+          list.push_back({static_cast<std::uint32_t>(i), j});
+          ++bonds[g];
+        }
+        if (gap <= 0.0) {
+          ++contacts[g];
+          ++touching;
+          if (a != kAggregatePhase && b != kAggregatePhase) {  // ball–ball: relative to the smaller ball
+            overlap_sum += -gap / rmin;
+            overlap_max = std::max(overlap_max, -gap / rmin);
+            ++overlap_pairs;
+          } else {
+            // With a pebble: relative to the ball (pebbles in corners can be much smaller than
+            // the balls touching them); pebble–pebble relative to the smaller pebble.
+            const double ref = a == kAggregatePhase && b == kAggregatePhase ? rmin : (a == kAggregatePhase ? rj : ri);
+            pebble_overlap_max = std::max(pebble_overlap_max, -gap / ref);
+          }
+        }
+        if (gap <= 0.0 || bond) link(i, j);
+      });
+    }
+    // Step 6's links: every pair of neighbouring balls of a fibre (touching by construction).
+    const std::uint32_t fiber_group = table.group(kFiberPhase, kFiberPhase);
+    for (const FiberRecord& f : s.fibers)
+      for (std::uint32_t k = 0; k + 1 < f.count; ++k) {
+        list.push_back({f.first + k, f.first + k + 1});
+        ++bonds[fiber_group], ++contacts[fiber_group], ++touching;
+        link(f.first + k, f.first + k + 1);
+      }
+    std::sort(list.begin(), list.end(), [](const BondPair& x, const BondPair& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    s.bonds = std::move(list);
+    report_.groups.clear();
+    static const char* law_names[] = {"linear", "linear_parallel_bond", "soft_bond"};  // SpecimenGroups' order
+    for (std::size_t g = 0; g < groups; ++g) {
+      const core::GroupEntry& e = table.groups()[g];
+      report_.groups.push_back({e.name, e.unbonded.valid() ? law_names[e.unbonded.law] : "",
+                                e.bonded.valid() ? law_names[e.bonded.law] : "", contacts[g], bonds[g]});
+    }
+    report_.contact_count = touching;
+    report_.bond_count = s.bonds.size();
+    report_.max_overlap_ratio = overlap_max;
+    report_.max_pebble_overlap_ratio = pebble_overlap_max;
+    report_.mean_overlap_ratio = overlap_pairs ? overlap_sum / static_cast<double>(overlap_pairs) : 0.0;
+    std::size_t matrix_balls = 0, matrix_total = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      if (p.phase[i] == kMatrixPhase) ++matrix_balls, matrix_total += matrix_links[i];
+    report_.matrix_coordination_number =
+        matrix_balls ? static_cast<double>(matrix_total) / static_cast<double>(matrix_balls) : 0.0;
+    report_.coordination_number = n ? 2.0 * static_cast<double>(linked) / static_cast<double>(n) : 0.0;
+  }
+
+  void fill_report(const Specimen& s) {
+    SpecimenReport& r = report_;
+    const double V = domain_.volume();
+    r.description = spec_.description;
+    r.seed = spec_.seed;
+    r.domain_volume = V;
+    double v_agg = 0.0, v_poly = 0.0, v_matrix = 0.0;
+    std::size_t pebbles = 0;
+    for (const Aggregate& g : aggregates_) v_agg += g.union_volume, v_poly += g.polyhedron_volume, pebbles += g.pebbles.size();
+    for (const Sphere& m : matrix_) v_matrix += 4.0 / 3.0 * std::numbers::pi * std::pow(m.radius, 3);
+    const double v_fiber_balls = static_cast<double>(fibers_.size() * fiber_local_.size()) * spec_.fiber.ball_volume();
+    r.aggregate_volume_fraction = {spec_.aggregate.volume_fraction, v_agg / V};
+    r.aggregate_polyhedron_volume_fraction = v_poly / V;
+    r.fiber_volume_fraction = {spec_.fiber.volume_fraction, static_cast<double>(fibers_.size()) * spec_.fiber.fiber_volume() / V};
+    const double space = V - v_agg - v_fiber_balls;
+    r.matrix_porosity = {spec_.matrix.target_porosity, space > 0 ? 1.0 - v_matrix / space : 0.0};
+    r.matrix_volume_fraction = v_matrix / V;
+    r.phases = {{"matrix", matrix_.size(), matrix_.size(), v_matrix},
+                {"aggregate", pebbles, aggregates_.size(), v_agg},
+                {"fiber", fibers_.size() * fiber_local_.size(), fibers_.size(), v_fiber_balls}};
+    r.particle_count = s.particles.size();
+    r.body_count = aggregates_.size() + fibers_.size() + matrix_.size();
+    r.overlap_tolerance = spec_.equilibration.overlap_tolerance;
+    std::vector<Vec3> dirs;
+    for (std::size_t k = 0; k < s.fibers.size(); ++k) dirs.push_back(s.fiber_direction(k));
+    r.fiber_orientation_tensor = orientation_tensor(dirs);
+    r.fiber_orientation_eigenvalues = symmetric_eigenvalues(r.fiber_orientation_tensor);
+    // Aggregate shapes (the templates' statistics, per placed aggregate) and the achieved gradation.
+    AggregateShapeReport& a = r.aggregate_shape;
+    a = {};
+    a.count = aggregates_.size();
+    if (templates_) {
+      a.per_template.assign(templates_->size(), 0);
+      for (const builder_detail::UnitAggregate& u : units_) {
+        a.template_pebbles.push_back(static_cast<double>(u.pebble_count));
+        a.template_volume_ratio.push_back(u.volume_ratio);
+      }
+    }
+    if (!aggregates_.empty()) {
+      a.elongation_min = a.flatness_min = a.sieve_size_min = 1e300;
+      for (const Aggregate& g : aggregates_) {
+        const ShapeStatistics& st = (*templates_)[g.placement.template_index].statistics();
+        ++a.per_template[g.placement.template_index];
+        a.elongation_mean += st.elongation, a.flatness_mean += st.flatness, a.sphericity_mean += st.sphericity;
+        a.elongation_min = std::min(a.elongation_min, st.elongation), a.elongation_max = std::max(a.elongation_max, st.elongation);
+        a.flatness_min = std::min(a.flatness_min, st.flatness), a.flatness_max = std::max(a.flatness_max, st.flatness);
+        a.sieve_size_mean += g.placement.sieve_size;
+        a.sieve_size_min = std::min(a.sieve_size_min, g.placement.sieve_size);
+        a.sieve_size_max = std::max(a.sieve_size_max, g.placement.sieve_size);
+      }
+      const double count = static_cast<double>(aggregates_.size());
+      a.elongation_mean /= count, a.flatness_mean /= count, a.sphericity_mean /= count, a.sieve_size_mean /= count;
+      const Gradation gradation(spec_.aggregate.sieve_curve, "aggregate.sieve_curve.");
+      for (const SievePoint& sp : spec_.aggregate.sieve_curve) {
+        double finer = 0.0;
+        for (const Aggregate& g : aggregates_)
+          if (g.placement.sieve_size < sp.size) finer += g.polyhedron_volume;  // one of exactly that size is retained
+        a.gradation.push_back({sp.size, 100.0 * gradation.mass_fraction_below(sp.size), 100.0 * finer / v_poly});
+      }
+    }
+    // Checks of the built geometry.
+    r.aggregate_overlaps = 0;
+    r.max_aggregate_penetration = 0.0;
+    for (std::size_t i = 0; i < aggregates_.size(); ++i)
+      for (std::size_t j = i + 1; j < aggregates_.size(); ++j) {
+        const Aggregate &x = aggregates_[i], &y = aggregates_[j];
+        if ((x.shape.center - y.shape.center).norm() >= x.shape.bounding_radius + y.shape.bounding_radius) continue;
+        const double sep = builder_detail::separation(x.shape, y.shape);
+        if (sep < 0) {
+          ++r.aggregate_overlaps;
+          r.max_aggregate_penetration = std::max(r.max_aggregate_penetration, -sep);
+        }
+      }
+    rebuild_inclusion_grids();
+    r.fiber_balls_inside_aggregates = 0;
+    for (const Vec3& c : fiber_balls_) r.fiber_balls_inside_aggregates += ball_in_aggregate(c) ? 1 : 0;
+    r.matrix_balls_inside_aggregates = 0;
+    for (const Sphere& m : matrix_) r.matrix_balls_inside_aggregates += ball_in_aggregate(m.center) ? 1 : 0;
+    r.build_time_s = seconds_since(start_);
+  }
+
+  SpecimenSpec spec_;
+  BuildOptions options_;
+  builder_detail::Domain domain_;
+  Clock::time_point start_;
+  std::optional<AggregateTemplateSet> templates_;
+  std::vector<builder_detail::UnitAggregate> units_;
+  std::vector<Aggregate> aggregates_;
+  std::vector<Fiber> fibers_;
+  std::vector<Sphere> matrix_;
+  core::ClumpTemplate fiber_template_;
+  std::vector<Vec3> fiber_local_;
+  std::size_t target_fibers_ = 0;
+  Rng fiber_rng_;
+  builder_detail::SphereGrid aggregate_grid_, pebble_grid_, fiber_grid_;
+  std::vector<Sphere> pebbles_;
+  std::vector<Vec3> fiber_balls_;
+  std::vector<std::uint32_t> fiber_owner_;
+  SpecimenReport report_;
+};
+
+/// Builds the specimen a spec describes (all seven steps).
+inline Specimen build_specimen(const SpecimenSpec& spec, const BuildOptions& options = {}) {
+  return SpecimenBuilder(spec, options).build();
+}
+
+}  // namespace sfrcdem::specimen

@@ -1,0 +1,576 @@
+#pragma once
+// The JSON description of an SFRC specimen (SEED-SUMMARY §1–4; docs/specimen.md): the domain
+// (a cylinder of given diameter and height, or a box), the coarse aggregate (volume fraction,
+// sieve curve, random polyhedral templates, pebble fill, density), the steel fibres (volume
+// fraction, ball radius, balls per fibre or aspect ratio, straight or hooked ends, isotropic or
+// aligned orientation, density), the matrix balls (radius range, target porosity, density), the
+// knobs of settling and equilibration, the bond gap of the grouping step, and the seed.
+//
+// Every field is validated; a rejected value throws InputError naming it with its JSON path
+// ("fiber.ball_radius must be > 0, got -0.0005"), and so does an unknown key ("matrix.porsity is
+// not a known key"), so a typo never silently falls back to a default. Checks that need several
+// fields are made here too, before any work is done: a fibre longer than the specimen's smallest
+// dimension, an aggregate larger than it, and volume fractions that random placement cannot
+// reach (see SpecimenSpec::validate for the limits and why).
+//
+// SI units throughout: lengths in m, densities in kg/m³, angles in degrees (as the JSON says).
+// The JSON keys are the field names (DESIGN.md §5). JSON goes through io/json_params.hpp, the
+// io/ wrapper of nlohmann/json.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <string>
+#include <string_view>
+#include <tuple>
+#include <vector>
+
+#include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/vec.hpp"
+#include "sfrcdem/detail/fields.hpp"
+#include "sfrcdem/io/json_params.hpp"
+#include "sfrcdem/specimen/aggregate_shape.hpp"
+#include "sfrcdem/specimen/gradation.hpp"
+#include "sfrcdem/specimen/pebble_fill.hpp"
+
+namespace sfrcdem::specimen {
+
+// ---- domain ------------------------------------------------------------------------------------
+
+enum class DomainShape { cylinder, box };
+
+/// The mould. A cylinder has its axis along z, its base centre at the origin and z ∈ [0, height];
+/// a box is [0, size.x] × [0, size.y] × [0, size.z].
+struct DomainSpec {
+  DomainShape shape = DomainShape::cylinder;
+  double diameter = 0.037;  ///< D [m] (cylinder)
+  double height = 0.075;    ///< H [m] (cylinder)
+  Vec3 size = Vec3(0.03, 0.03, 0.03);  ///< edge lengths [m] (box)
+
+  double volume() const {
+    return shape == DomainShape::cylinder ? 0.25 * std::numbers::pi * diameter * diameter * height : size.prod();
+  }
+  /// The smallest extent of the domain [m]: what a fibre or an aggregate must fit through.
+  double smallest_dimension() const {
+    return shape == DomainShape::cylinder ? std::min(diameter, height) : size.minCoeff();
+  }
+  /// The JSON key of the smallest dimension (for error messages).
+  std::string smallest_dimension_name() const {
+    if (shape == DomainShape::cylinder) return diameter <= height ? "domain.diameter" : "domain.height";
+    Eigen::Index k = 0;
+    size.minCoeff(&k);
+    return "domain.size[" + std::to_string(k) + "]";
+  }
+  void validate(const std::string& c = "domain.") const {
+    if (shape == DomainShape::cylinder) {
+      require_positive(c + "diameter", diameter);
+      require_positive(c + "height", height);
+    } else {
+      for (int k = 0; k < 3; ++k) require_positive(c + "size[" + std::to_string(k) + "]", size[k]);
+    }
+  }
+};
+
+// ---- aggregate ---------------------------------------------------------------------------------
+
+struct AggregateSpec {
+  double volume_fraction = 0.35;  ///< φ_a [-], union (clump) volume over the domain volume
+  /// Sieve curve (size [m], mass % passing), strictly increasing sizes, non-decreasing percentages.
+  std::vector<SievePoint> sieve_curve = {{4.75e-3, 0.0}, {9.5e-3, 100.0}};
+  AggregateTemplateSetParams templates;  ///< K random ellipsoid templates (five by default)
+  PebbleFillParams pebble_fill;          ///< how each template is filled with pebbles
+  double density = 2700.0;               ///< ρ_a [kg/m³]
+  double min_gap = 1e-4;                 ///< g_a [m], least clearance between two aggregates at placement
+  /// Random positions fully tested per aggregate before giving up [-] (positions whose
+  /// neighbourhood is certainly taken are skipped without a test and not counted).
+  int max_attempts = 50000;
+
+  static constexpr auto fields() {
+    using detail::Bound;
+    using detail::field;
+    using P = AggregateSpec;
+    return std::tuple{field("volume_fraction", &P::volume_fraction, Bound::unit_interval, "-"),
+                      field("density", &P::density, Bound::positive, "kg/m3"),
+                      field("min_gap", &P::min_gap, Bound::non_negative, "m"),
+                      field("max_attempts", &P::max_attempts, Bound::positive, "-")};
+  }
+  void validate(const std::string& c = "aggregate.") const {
+    detail::check_fields(*this, c);
+    (void)Gradation(sieve_curve, c + "sieve_curve.");  // validates the curve, naming the bad point
+    templates.validate(c + "templates.");
+    pebble_fill.validate(c + "pebble_fill.");
+  }
+};
+
+// ---- fibre -------------------------------------------------------------------------------------
+
+enum class FiberShape { straight, hooked };
+enum class FiberOrientation { isotropic, aligned };
+/// What counts as a fibre's volume: the sum of its balls (the DEM body) or the steel cylinder of
+/// length 2rN and diameter 2r that the chain stands for (3/2 of the balls' volume).
+enum class FiberVolumeBasis { balls, cylinder };
+/// When fibres are placed. after_aggregates is the study's order (step 2 after step 1): fibres must
+/// find room between the aggregates. before_aggregates places the fibres first and the aggregates
+/// around them: needed for long fibres, since a random line of length L crosses about
+/// L·φ_a·S/(4V) aggregates (2.6 for 30 mm fibres among 32 % of 5–10 mm aggregates), so almost
+/// every long fibre placed afterwards would hit one.
+enum class FiberPlacement { after_aggregates, before_aggregates };
+
+struct FiberSpec {
+  double volume_fraction = 0.01;  ///< φ_f [-]
+  double ball_radius = 0.5e-3;    ///< r_f [m] (study: 0.5 mm)
+  int balls_per_fiber = 30;       ///< N [-]; touching balls, so the aspect ratio L/d = N (JSON may give aspect_ratio)
+  FiberShape shape = FiberShape::straight;
+  int hook_balls = 3;             ///< h [-]: links in each of the two hook segments at each end (hooked only)
+  double hook_angle = 45.0;       ///< α [deg]: bend of the first hook segment from the fibre axis (hooked only)
+  FiberOrientation orientation = FiberOrientation::isotropic;
+  Vec3 axis = Vec3::UnitZ();      ///< mean direction of aligned fibres [-] (normalised)
+  double concentration = 50.0;    ///< κ [-] of the axial von Mises–Fisher distribution (aligned only)
+  double density = 7800.0;        ///< ρ_f [kg/m³]
+  FiberVolumeBasis volume_basis = FiberVolumeBasis::balls;
+  FiberPlacement placement = FiberPlacement::after_aggregates;
+  /// Largest overlap [fraction of r_f] a new fibre may have with aggregates or other fibres when
+  /// placed (step 2); the settling run (step 3) pushes these apart.
+  double initial_overlap_ratio = 0.25;
+  int max_attempts = 200000;      ///< random positions tried per fibre before giving up [-]
+
+  /// Length of the chain along its centre line [m]: N touching balls of diameter 2r.
+  double chain_length() const { return 2.0 * ball_radius * balls_per_fiber; }
+  /// End-to-end extent along the fibre axis [m] (a hook shortens it by its bends).
+  double axial_length() const {
+    if (shape == FiberShape::straight) return chain_length();
+    const double c = std::cos(hook_angle * std::numbers::pi / 180.0);
+    const int middle_links = balls_per_fiber - 1 - 4 * hook_balls;
+    return 2.0 * ball_radius * (middle_links + 2 * hook_balls * (1.0 + c) + 1.0);
+  }
+  /// Largest extent of the fibre [m] (axial length, or the diagonal with the hook offset).
+  double max_extent() const {
+    if (shape == FiberShape::straight) return chain_length();
+    const double s = std::sin(hook_angle * std::numbers::pi / 180.0);
+    const double offset = 2.0 * ball_radius * hook_balls * s;
+    return std::hypot(axial_length(), offset + 2.0 * ball_radius);
+  }
+  double ball_volume() const { return 4.0 / 3.0 * std::numbers::pi * std::pow(ball_radius, 3); }
+  /// Volume of one fibre [m³] on the chosen basis.
+  double fiber_volume() const {
+    return volume_basis == FiberVolumeBasis::balls ? balls_per_fiber * ball_volume()
+                                                   : std::numbers::pi * ball_radius * ball_radius * chain_length();
+  }
+
+  static constexpr auto fields() {
+    using detail::Bound;
+    using detail::field;
+    using P = FiberSpec;
+    return std::tuple{field("volume_fraction", &P::volume_fraction, Bound::unit_interval, "-"),
+                      field("ball_radius", &P::ball_radius, Bound::positive, "m"),
+                      field("balls_per_fiber", &P::balls_per_fiber, Bound::positive, "-"),
+                      field("hook_balls", &P::hook_balls, Bound::positive, "-"),
+                      field("hook_angle", &P::hook_angle, Bound::positive, "deg"),
+                      field("concentration", &P::concentration, Bound::non_negative, "-"),
+                      field("density", &P::density, Bound::positive, "kg/m3"),
+                      field("initial_overlap_ratio", &P::initial_overlap_ratio, Bound::unit_interval, "-"),
+                      field("max_attempts", &P::max_attempts, Bound::positive, "-")};
+  }
+  void validate(const std::string& c = "fiber.") const {
+    detail::check_fields(*this, c);
+    require(balls_per_fiber >= 2, c + "balls_per_fiber", ">= 2 (a fibre is a chain)", balls_per_fiber);
+    if (shape == FiberShape::hooked) {
+      // Centres i and i+2 across a bend are 4r·cos(α/2) apart: α ≤ 90° keeps them from touching,
+      // so the chain stays a set of non-overlapping balls (exact mass properties, one bond per link).
+      require(hook_angle <= 90.0, c + "hook_angle", "<= 90 degrees", hook_angle);
+      require(balls_per_fiber >= 4 * hook_balls + 2, c + "balls_per_fiber",
+              ">= 4 hook_balls + 2 for a hooked fibre (two hook segments at each end and a straight middle)",
+              balls_per_fiber);
+    }
+    for (int k = 0; k < 3; ++k) require_finite(c + "axis", axis[k]);
+    require(axis.norm() > 0, c + "axis", "a non-zero vector", axis.norm());
+  }
+};
+
+// ---- matrix ------------------------------------------------------------------------------------
+
+struct MatrixSpec {
+  double min_radius = 0.45e-3;     ///< r_min [m] (study: 0.45 mm)
+  double max_radius = 0.72e-3;     ///< r_max [m] (study: 0.72 mm)
+  /// n [-] = 1 − Σ V_ball / (V_domain − V_aggregate − V_fiber). Pick it near the porosity at which
+  /// the balls jam in this geometry (walls and aggregate surfaces loosen the packing: measured
+  /// 0.40 in a 15 mm box of balls alone, 0.46 in a 20 mm cylinder with 30 % aggregates; docs/specimen.md).
+  double target_porosity = 0.42;
+  /// How far the builder may move the porosity from the target (by scaling all matrix radii) to
+  /// bring the locked-in stress to equilibration.target_stress [-]; 0 keeps the target exactly.
+  double porosity_tolerance = 0.01;
+  double density = 3000.0;         ///< ρ_m [kg/m³] (study: 3000)
+
+  UniformRadius radius() const { return {min_radius, max_radius}; }
+  static constexpr auto fields() {
+    using detail::Bound;
+    using detail::field;
+    using P = MatrixSpec;
+    return std::tuple{field("min_radius", &P::min_radius, Bound::positive, "m"),
+                      field("max_radius", &P::max_radius, Bound::positive, "m"),
+                      field("target_porosity", &P::target_porosity, Bound::unit_interval, "-"),
+                      field("porosity_tolerance", &P::porosity_tolerance, Bound::unit_interval, "-"),
+                      field("density", &P::density, Bound::positive, "kg/m3")};
+  }
+  void validate(const std::string& c = "matrix.") const {
+    detail::check_fields(*this, c);
+    require(max_radius >= min_radius, c + "max_radius", ">= min_radius", max_radius);
+    // Random packings of balls cannot be made denser than about 0.36 porosity (random close
+    // packing) without large overlaps; above 0.6 the balls hardly touch.
+    require(target_porosity >= 0.25 && target_porosity <= 0.6, c + "target_porosity", "in [0.25, 0.6]",
+            target_porosity);
+    require(porosity_tolerance <= 0.05, c + "porosity_tolerance", "<= 0.05", porosity_tolerance);
+  }
+};
+
+// ---- settling and equilibration -----------------------------------------------------------------
+
+/// Knobs of steps 3 and 4. The DEM runs use the linear law for every pair, with these
+/// parameters, a centred-difference integrator with local damping, and fixed walls; the
+/// geometric packing of step 4 uses the same normal stiffness (kn = π r̄² E*/(R1 + R2)).
+struct EquilibrationSpec {
+  double effective_modulus = 10e9;      ///< E* [Pa] of the settling contacts (study: 10 GPa linear parts)
+  double stiffness_ratio = 1.5;         ///< κ* [-]
+  double damping_ratio = 0.2;           ///< β [-] of the contact dashpots
+  /// μ [-] of the DEM runs (study: matrix 0.5). The geometric packing before them is frictionless
+  /// (dense and isotropic); friction then lets the DEM run reach equilibrium in a few hundred steps
+  /// where a frictionless packing near jamming creeps for tens of thousands.
+  double friction = 0.5;
+  double local_damping = 0.7;           ///< α [-] (PFC default)
+  double time_step_safety = 0.5;        ///< f [-], dt = f·dt_crit
+  int settle_max_steps = 20000;         ///< step 3: at most this many steps [-]
+  /// Step 3: fibres that still overlap an aggregate by more than this [fraction of r_f] are deleted.
+  double fiber_overlap_tolerance = 0.05;
+  /// Step 4: locked-in isotropic stress the matrix radii are scaled to (within
+  /// matrix.porosity_tolerance) [Pa]; 0: no scaling.
+  double target_stress = 2e6;
+  int packing_stages = 12;              ///< radius-growth stages of the geometric packing [-]
+  int packing_stage_iterations = 300;   ///< minimiser iterations per growth stage, at most [-]
+  int packing_max_iterations = 5000;    ///< minimiser iterations at full size (radius servo included), at most [-]
+  double packing_force_ratio = 1e-2;    ///< the packing stops at this unbalanced-force ratio (the DEM run then goes to the target) [-]
+  double unbalanced_force_ratio = 1e-4; ///< target mean |ΣF| / mean contact force of the DEM run [-]
+  int max_steps = 200000;               ///< step 4: at most this many DEM steps [-]
+  int check_interval = 100;             ///< steps between checks of the ratio [-]
+  /// Stated tolerance on ball overlaps after equilibration [fraction of the smaller radius];
+  /// the report gives the measured maximum and the tests check it.
+  double overlap_tolerance = 0.05;
+
+  static constexpr auto fields() {
+    using detail::Bound;
+    using detail::field;
+    using P = EquilibrationSpec;
+    return std::tuple{field("effective_modulus", &P::effective_modulus, Bound::positive, "Pa"),
+                      field("stiffness_ratio", &P::stiffness_ratio, Bound::positive, "-"),
+                      field("damping_ratio", &P::damping_ratio, Bound::non_negative, "-"),
+                      field("friction", &P::friction, Bound::non_negative, "-"),
+                      field("local_damping", &P::local_damping, Bound::unit_interval, "-"),
+                      field("time_step_safety", &P::time_step_safety, Bound::positive, "-"),
+                      field("settle_max_steps", &P::settle_max_steps, Bound::non_negative, "-"),
+                      field("fiber_overlap_tolerance", &P::fiber_overlap_tolerance, Bound::unit_interval, "-"),
+                      field("target_stress", &P::target_stress, Bound::non_negative, "Pa"),
+                      field("packing_stages", &P::packing_stages, Bound::positive, "-"),
+                      field("packing_stage_iterations", &P::packing_stage_iterations, Bound::positive, "-"),
+                      field("packing_max_iterations", &P::packing_max_iterations, Bound::positive, "-"),
+                      field("packing_force_ratio", &P::packing_force_ratio, Bound::unit_interval, "-"),
+                      field("unbalanced_force_ratio", &P::unbalanced_force_ratio, Bound::positive, "-"),
+                      field("max_steps", &P::max_steps, Bound::non_negative, "-"),
+                      field("check_interval", &P::check_interval, Bound::positive, "-"),
+                      field("overlap_tolerance", &P::overlap_tolerance, Bound::unit_interval, "-")};
+  }
+  void validate(const std::string& c = "equilibration.") const {
+    detail::check_fields(*this, c);
+    require(damping_ratio < 1, c + "damping_ratio", "< 1 (underdamped)", damping_ratio);
+    require(local_damping < 1, c + "local_damping", "< 1", local_damping);
+    require(time_step_safety <= 0.8, c + "time_step_safety", "<= 0.8 (the engine's own check)", time_step_safety);
+    require(unbalanced_force_ratio < 1, c + "unbalanced_force_ratio", "< 1", unbalanced_force_ratio);
+  }
+};
+
+/// Step 7: which near pairs get a bond.
+struct GroupingSpec {
+  /// Pairs whose gap is at most this fraction of the smaller radius are bonded (matrix–matrix,
+  /// matrix–aggregate, fibre–matrix); fibre links are always bonded.
+  double bond_gap_ratio = 0.05;
+
+  static constexpr auto fields() {
+    using detail::Bound;
+    using detail::field;
+    return std::tuple{field("bond_gap_ratio", &GroupingSpec::bond_gap_ratio, Bound::unit_interval, "-")};
+  }
+  void validate(const std::string& c = "grouping.") const { detail::check_fields(*this, c); }
+};
+
+// ---- the whole spec ----------------------------------------------------------------------------
+
+struct SpecimenSpec {
+  std::string description;  ///< free text, carried into the outputs
+  std::uint64_t seed = 1;   ///< every random choice of the build derives from it
+  DomainSpec domain;
+  AggregateSpec aggregate;
+  FiberSpec fiber;
+  MatrixSpec matrix;
+  EquilibrationSpec equilibration;
+  GroupingSpec grouping;
+
+  /// Validates every field, then the checks across fields.
+  void validate() const {
+    domain.validate();
+    aggregate.validate();
+    fiber.validate();
+    matrix.validate();
+    equilibration.validate();
+    grouping.validate();
+    const double smallest = domain.smallest_dimension();
+    const std::string smallest_name = domain.smallest_dimension_name();
+    // A fibre must be able to turn in the mould, else orientations are cut off by the walls
+    // and an isotropic distribution cannot be placed.
+    if (fiber.volume_fraction > 0 && fiber.max_extent() > smallest) {
+      throw InputError("fiber: a fibre of " + std::to_string(fiber.balls_per_fiber) + " balls of radius " +
+                       detail::format_value(fiber.ball_radius) + " m is " + detail::format_value(fiber.max_extent()) +
+                       " m long, longer than the specimen's smallest dimension " + smallest_name + " = " +
+                       detail::format_value(smallest) + " m: reduce fiber.balls_per_fiber or fiber.ball_radius");
+    }
+    const double d_max = aggregate.sieve_curve.back().size;
+    if (aggregate.volume_fraction > 0 && d_max > 0.5 * smallest) {
+      throw InputError("aggregate.sieve_curve: the largest sieve size " + detail::format_value(d_max) +
+                       " m is more than half the specimen's smallest dimension " + smallest_name + " = " +
+                       detail::format_value(smallest) + " m: the aggregates cannot be placed");
+    }
+    // Random sequential placement of convex polyhedra jams well below dense packing: with a
+    // one-sieve-class gradation it stalls near 0.4–0.45, with broad gradations somewhat higher.
+    // Above 0.55 it cannot succeed (the builder would give up after max_attempts per aggregate).
+    require(aggregate.volume_fraction <= 0.55, "aggregate.volume_fraction",
+            "<= 0.55 (random placement of polyhedra cannot fit more; such fractions cannot fit)",
+            aggregate.volume_fraction);
+    require(fiber.volume_fraction <= 0.1, "fiber.volume_fraction", "<= 0.1 (fibres cannot be placed randomly beyond this)",
+            fiber.volume_fraction);
+    const double solids = aggregate.volume_fraction + fiber.volume_fraction;
+    require(solids <= 0.6, "fiber.volume_fraction",
+            "such that aggregate.volume_fraction + fiber.volume_fraction <= 0.6 (the matrix needs the rest; "
+            "these fractions cannot fit)", fiber.volume_fraction);
+    // The matrix balls must be able to fill the space between the inclusions.
+    require(matrix.max_radius < 0.25 * smallest, "matrix.max_radius", "< a quarter of the specimen's smallest dimension",
+            matrix.max_radius);
+    require(aggregate.min_gap < aggregate.sieve_curve.front().size, "aggregate.min_gap",
+            "< the smallest sieve size", aggregate.min_gap);
+  }
+};
+
+// ---- JSON --------------------------------------------------------------------------------------
+
+namespace spec_detail {
+
+using io::Json;
+
+inline const Json* find(const Json& j, const char* key) {
+  const auto it = j.find(key);
+  return it == j.end() ? nullptr : &*it;
+}
+inline std::string read_string(const Json& v, const std::string& path) {
+  if (!v.is_string()) throw InputError(path + " must be a string");
+  return v.get<std::string>();
+}
+inline double read_number(const Json& v, const std::string& path) {
+  if (!v.is_number()) throw InputError(path + " must be a number");
+  return v.get<double>();
+}
+inline Vec3 read_vec3(const Json& v, const std::string& path) {
+  if (!v.is_array() || v.size() != 3) throw InputError(path + " must be an array of 3 numbers");
+  return {read_number(v[0], path + "[0]"), read_number(v[1], path + "[1]"), read_number(v[2], path + "[2]")};
+}
+inline Json vec3_json(const Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+/// Reads the keys of `j` listed in P::fields() into `p` (types checked), leaving the others.
+template <class P>
+void read_fields(const Json& j, const std::string& path, P& p) {
+  std::apply([&](const auto&... f) {
+    ([&] {
+      const auto it = j.find(std::string(f.name));
+      if (it == j.end()) return;
+      const std::string where = path + "." + std::string(f.name);
+      using T = std::remove_cvref_t<decltype(p.*(f.member))>;
+      if constexpr (std::is_integral_v<T>) {
+        if (!it->is_number_integer()) throw InputError(where + " must be an integer");
+        p.*(f.member) = it->template get<T>();
+      } else {
+        if (!it->is_number()) throw InputError(where + " must be a number [" + std::string(f.unit) + "]");
+        p.*(f.member) = it->template get<T>();
+      }
+    }(), ...);
+  }, P::fields());
+}
+template <class P>
+void write_fields(Json& j, const P& p) {
+  std::apply([&](const auto&... f) { ((j[std::string(f.name)] = p.*(f.member)), ...); }, P::fields());
+}
+/// Unknown keys of `j`: any not in P::fields() and not in `extra`.
+template <class P>
+void reject_unknown(const Json& j, const std::string& path, std::initializer_list<const char*> extra = {}) {
+  if (!j.is_object()) throw InputError(path + " must be a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    bool known = false;
+    std::apply([&](const auto&... f) { ((known = known || key == f.name), ...); }, P::fields());
+    for (const char* e : extra) known = known || key == e;
+    if (!known) throw InputError(path + "." + key + " is not a known key");
+  }
+}
+
+inline std::vector<SievePoint> read_sieve_curve(const Json& v, const std::string& path) {
+  if (!v.is_array()) throw InputError(path + " must be an array of [size, percent_passing] pairs");
+  std::vector<SievePoint> points;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string where = path + "[" + std::to_string(i) + "]";
+    const Json& e = v[i];
+    if (e.is_array()) {
+      if (e.size() != 2) throw InputError(where + " must be a [size, percent_passing] pair");
+      points.push_back({read_number(e[0], where + "[0]"), read_number(e[1], where + "[1]")});
+    } else if (e.is_object()) {
+      io::require_keys(e, where, {"size", "percent_passing"});
+      points.push_back({io::number(e, where, "size"), io::number(e, where, "percent_passing")});
+    } else {
+      throw InputError(where + " must be a [size, percent_passing] pair");
+    }
+  }
+  return points;
+}
+
+}  // namespace spec_detail
+
+/// Reads a spec from JSON: keys absent keep their defaults, unknown keys and bad values throw
+/// InputError naming them; then SpecimenSpec::validate().
+inline SpecimenSpec spec_from_json(const io::Json& j) {
+  using namespace spec_detail;
+  if (!j.is_object()) throw InputError("specimen spec must be a JSON object");
+  io::require_keys(j, "spec", {"description", "seed", "domain", "aggregate", "fiber", "matrix", "equilibration",
+                               "grouping"});
+  SpecimenSpec s;
+  if (const Json* v = find(j, "description")) s.description = read_string(*v, "description");
+  if (const Json* v = find(j, "seed")) {
+    if (!v->is_number_integer() || (v->is_number_integer() && !v->is_number_unsigned() && v->get<std::int64_t>() < 0))
+      throw InputError("seed must be a non-negative integer");
+    s.seed = v->get<std::uint64_t>();
+  }
+  if (const Json* d = find(j, "domain")) {
+    if (!d->is_object()) throw InputError("domain must be a JSON object");
+    std::string shape = "cylinder";
+    if (const Json* v = find(*d, "shape")) shape = read_string(*v, "domain.shape");
+    if (shape == "cylinder") {
+      io::require_keys(*d, "domain", {"shape", "diameter", "height"});
+      s.domain.shape = DomainShape::cylinder;
+      if (const Json* v = find(*d, "diameter")) s.domain.diameter = read_number(*v, "domain.diameter");
+      if (const Json* v = find(*d, "height")) s.domain.height = read_number(*v, "domain.height");
+    } else if (shape == "box") {
+      io::require_keys(*d, "domain", {"shape", "size"});
+      s.domain.shape = DomainShape::box;
+      if (const Json* v = find(*d, "size")) s.domain.size = read_vec3(*v, "domain.size");
+    } else {
+      throw InputError("domain.shape must be \"cylinder\" or \"box\", got \"" + shape + "\"");
+    }
+  }
+  if (const Json* a = find(j, "aggregate")) {
+    reject_unknown<AggregateSpec>(*a, "aggregate", {"sieve_curve", "templates", "pebble_fill"});
+    read_fields(*a, "aggregate", s.aggregate);
+    if (const Json* v = find(*a, "sieve_curve")) s.aggregate.sieve_curve = read_sieve_curve(*v, "aggregate.sieve_curve");
+    if (const Json* v = find(*a, "templates")) {
+      reject_unknown<AggregateTemplateSetParams>(*v, "aggregate.templates");
+      read_fields(*v, "aggregate.templates", s.aggregate.templates);
+    }
+    if (const Json* v = find(*a, "pebble_fill")) {
+      reject_unknown<PebbleFillParams>(*v, "aggregate.pebble_fill");
+      read_fields(*v, "aggregate.pebble_fill", s.aggregate.pebble_fill);
+    }
+  }
+  if (const Json* f = find(j, "fiber")) {
+    reject_unknown<FiberSpec>(*f, "fiber", {"aspect_ratio", "shape", "orientation", "axis", "volume_basis", "placement"});
+    read_fields(*f, "fiber", s.fiber);
+    if (const Json* v = find(*f, "aspect_ratio")) {
+      if (find(*f, "balls_per_fiber"))
+        throw InputError("fiber: give balls_per_fiber or aspect_ratio, not both (for touching balls they are equal)");
+      const double a = read_number(*v, "fiber.aspect_ratio");
+      // A chain of N touching balls of diameter d is N·d long: its aspect ratio is N exactly.
+      require(std::isfinite(a) && a >= 2 && std::abs(a - std::round(a)) < 1e-9, "fiber.aspect_ratio",
+              "a whole number >= 2 (the number of touching balls)", a);
+      s.fiber.balls_per_fiber = static_cast<int>(std::lround(a));
+    }
+    if (const Json* v = find(*f, "shape")) {
+      const std::string shape = read_string(*v, "fiber.shape");
+      if (shape == "straight") s.fiber.shape = FiberShape::straight;
+      else if (shape == "hooked") s.fiber.shape = FiberShape::hooked;
+      else throw InputError("fiber.shape must be \"straight\" or \"hooked\", got \"" + shape + "\"");
+    }
+    if (const Json* v = find(*f, "orientation")) {
+      const std::string o = read_string(*v, "fiber.orientation");
+      if (o == "isotropic") s.fiber.orientation = FiberOrientation::isotropic;
+      else if (o == "aligned") s.fiber.orientation = FiberOrientation::aligned;
+      else throw InputError("fiber.orientation must be \"isotropic\" or \"aligned\", got \"" + o + "\"");
+    }
+    if (const Json* v = find(*f, "axis")) s.fiber.axis = read_vec3(*v, "fiber.axis");
+    if (const Json* v = find(*f, "placement")) {
+      const std::string b = read_string(*v, "fiber.placement");
+      if (b == "after_aggregates") s.fiber.placement = FiberPlacement::after_aggregates;
+      else if (b == "before_aggregates") s.fiber.placement = FiberPlacement::before_aggregates;
+      else throw InputError("fiber.placement must be \"after_aggregates\" or \"before_aggregates\", got \"" + b + "\"");
+    }
+    if (const Json* v = find(*f, "volume_basis")) {
+      const std::string b = read_string(*v, "fiber.volume_basis");
+      if (b == "balls") s.fiber.volume_basis = FiberVolumeBasis::balls;
+      else if (b == "cylinder") s.fiber.volume_basis = FiberVolumeBasis::cylinder;
+      else throw InputError("fiber.volume_basis must be \"balls\" or \"cylinder\", got \"" + b + "\"");
+    }
+  }
+  if (const Json* m = find(j, "matrix")) {
+    reject_unknown<MatrixSpec>(*m, "matrix");
+    read_fields(*m, "matrix", s.matrix);
+  }
+  if (const Json* e = find(j, "equilibration")) {
+    reject_unknown<EquilibrationSpec>(*e, "equilibration");
+    read_fields(*e, "equilibration", s.equilibration);
+  }
+  if (const Json* g = find(j, "grouping")) {
+    reject_unknown<GroupingSpec>(*g, "grouping");
+    read_fields(*g, "grouping", s.grouping);
+  }
+  s.validate();
+  return s;
+}
+
+/// The spec as JSON; spec_from_json(to_json(s)) gives s back.
+inline io::Json to_json(const SpecimenSpec& s) {
+  using namespace spec_detail;
+  Json j = Json::object();
+  j["description"] = s.description;
+  j["seed"] = s.seed;
+  if (s.domain.shape == DomainShape::cylinder)
+    j["domain"] = {{"shape", "cylinder"}, {"diameter", s.domain.diameter}, {"height", s.domain.height}};
+  else
+    j["domain"] = {{"shape", "box"}, {"size", vec3_json(s.domain.size)}};
+  Json a = Json::object();
+  write_fields(a, s.aggregate);
+  Json curve = Json::array();
+  for (const SievePoint& p : s.aggregate.sieve_curve) curve.push_back(Json::array({p.size, p.percent_passing}));
+  a["sieve_curve"] = curve;
+  Json t = Json::object(), pf = Json::object();
+  write_fields(t, s.aggregate.templates);
+  write_fields(pf, s.aggregate.pebble_fill);
+  a["templates"] = t;
+  a["pebble_fill"] = pf;
+  j["aggregate"] = a;
+  Json f = Json::object();
+  write_fields(f, s.fiber);
+  f["shape"] = s.fiber.shape == FiberShape::straight ? "straight" : "hooked";
+  f["orientation"] = s.fiber.orientation == FiberOrientation::isotropic ? "isotropic" : "aligned";
+  f["axis"] = vec3_json(s.fiber.axis);
+  f["volume_basis"] = s.fiber.volume_basis == FiberVolumeBasis::balls ? "balls" : "cylinder";
+  f["placement"] = s.fiber.placement == FiberPlacement::after_aggregates ? "after_aggregates" : "before_aggregates";
+  j["fiber"] = f;
+  Json m = Json::object(), e = Json::object(), g = Json::object();
+  write_fields(m, s.matrix);
+  write_fields(e, s.equilibration);
+  write_fields(g, s.grouping);
+  j["matrix"] = m;
+  j["equilibration"] = e;
+  j["grouping"] = g;
+  return j;
+}
+
+}  // namespace sfrcdem::specimen
