@@ -44,12 +44,13 @@ const char* kDefaultConfig = R"({
     "balls_per_fiber": 12,
     "shape": "straight",
     "orientation": "isotropic",
+    "placement": "after_aggregates",
     "density": 7800.0
   },
   "matrix": {
     "min_radius": 0.00045,
     "max_radius": 0.00072,
-    "target_porosity": 0.46,
+    "target_porosity": 0.47,
     "density": 3000.0
   },
   "equilibration": {

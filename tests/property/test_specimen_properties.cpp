@@ -23,7 +23,7 @@ SpecimenSpec property_spec(std::uint64_t seed, double fiber_fraction) {
     "domain": {"shape": "cylinder", "diameter": 0.014, "height": 0.020},
     "aggregate": {"volume_fraction": 0.20, "sieve_curve": [[0.0025, 0], [0.004, 100]],
                   "templates": {"template_count": 3}, "pebble_fill": {"max_pebbles": 60}},
-    "fiber": {"balls_per_fiber": 8, "ball_radius": 0.0004},
+    "fiber": {"balls_per_fiber": 8, "ball_radius": 0.0004, "placement": "after_aggregates"},
     "matrix": {"target_porosity": 0.49},
     "equilibration": {"packing_stage_iterations": 150, "packing_max_iterations": 3000}
   })");

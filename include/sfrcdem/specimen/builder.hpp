@@ -20,14 +20,19 @@
 //   4. Matrix. The matrix volume V_m = V − V_agg − V_fibre balls; radii uniform in
 //      [r_min, r_max] are drawn until Σ V_ball = (1 − n)·V_m (closest count), so the porosity is
 //      the target by construction. Balls start at random positions (no centre inside an
-//      aggregate or a fibre ball) at a reduced radius s₀·r; a geometric packing grows the radii
-//      to full size in stages, removing overlaps by relaxation sweeps (each overlap is split
-//      between the two balls; walls, pebbles and fibre balls are fixed obstacles). Then a DEM
-//      run with everything free (frictionless linear contacts of the study's modulus, local
-//      damping, fixed walls) until the mean unbalanced-force ratio is below the target,
+//      aggregate or a fibre ball) at a reduced radius s₀·r. A static relaxation (StaticPacker:
+//      FIRE on the elastic energy of frictionless linear contacts with the DEM's stiffness, over
+//      the balls and the rigid aggregate and fibre clumps) grows the radii to full size in stages,
+//      then a radius servo scales all matrix radii toward the target locked-in stress, within
+//      matrix.porosity_tolerance of the target porosity. Then a DEM run with everything free
+//      (linear contacts with friction, local damping, fixed walls) until the mean unbalanced-force
+//      ratio is below the target,
 //        ratio = mean over free bodies of |ΣF| / mean over ball–ball contacts of |F|
 //      (free bodies: matrix balls, aggregate and fibre clumps; wall forces count in ΣF).
 //      Balls whose centre is then inside an aggregate or a fibre ball are deleted.
+//      (Frictionless packings near jamming creep for tens of thousands of DEM steps; FIRE does
+//      the rearranging at a tenth of the cost per iteration, and friction then settles the DEM
+//      run in hundreds of steps: docs/specimen.md §1.)
 //   5. Labels: every matrix ball is a body of its own (Specimen::body).
 //   6. Fibres become flexible clusters: clumps dissolved into balls, each link to be bonded.
 //   7. Grouping: bonds for every pair with gap ≤ bond_gap_ratio·min(r) in the bonded groups of
@@ -1221,6 +1226,7 @@ class SpecimenBuilder {
     const FiberSpec& f = spec_.fiber;
     const EquilibrationSpec& e = spec_.equilibration;
     const double tol = e.fiber_overlap_tolerance * f.ball_radius;
+    rebuild_inclusion_grids();
     if (!fibers_.empty() && e.settle_max_steps > 0 && max_fiber_overlap() > tol) {
       core::ParticleStore store = make_store(false);
       const DemOutcome out = run_dem(std::move(store), domain_, e, static_cast<std::uint64_t>(e.settle_max_steps),
@@ -1316,14 +1322,12 @@ class SpecimenBuilder {
     for (std::size_t i = 0; i < r.size(); ++i) packer.add_ball(x[i], r[i], m.density);
     int iterations = 0;
     StaticPacker::Result res;
-    auto at = [&](double s, double tol, int max_iterations) {
-      packer.set_scale(s);
-      res = packer.minimize(tol, max_iterations);
+    // Growth: each stage relaxed loosely (the balls are still far from touching for most of it).
+    for (int k = 1; k < e.packing_stages; ++k) {
+      packer.set_scale(s0 + (1.0 - s0) * k / e.packing_stages);
+      res = packer.minimize(std::min(0.1, 10 * e.packing_force_ratio), e.packing_stage_iterations);
       iterations += res.iterations;
-      return res.pressure;
-    };
-    for (int k = 1; k < e.packing_stages; ++k)
-      at(s0 + (1.0 - s0) * k / e.packing_stages, std::min(0.1, 10 * e.packing_force_ratio), e.packing_stage_iterations);
+    }
     // At full size, with the radius servo toward the target stress inside the porosity window.
     StaticPacker::PressureControl control;
     const bool servo = e.target_stress > 0 && m.porosity_tolerance > 0 && !r.empty();
@@ -1344,13 +1348,11 @@ class SpecimenBuilder {
       report_.porosity_window_reached = std::abs(miss) > control.tolerance * control.target &&
                                         (miss > 0 ? packer.scale() <= control.s_min : packer.scale() >= control.s_max);
     }
-    const double s_final = packer.scale();
     report_.radius_scale = packer.scale();
-    report_.packing_sweeps = static_cast<std::size_t>(iterations);
+    report_.packing_iterations = static_cast<std::size_t>(iterations);
     report_.packing_max_overlap = res.max_overlap;
     report_.packing_pressure = res.pressure;
     report_.packing_force_ratio = res.ratio;
-    (void)s_final;
     // The relaxed state: clump poses back into the aggregates and fibres, and the matrix balls.
     for (std::size_t k = 0; k < aggregates_.size(); ++k) {
       const UnitAggregate& u = units_[aggregates_[k].placement.template_index];

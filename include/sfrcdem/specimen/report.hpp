@@ -97,7 +97,7 @@ struct SpecimenReport {
   bool equilibrium_reached = false;
   std::uint64_t settle_steps = 0, equilibration_steps = 0;
   double equilibration_time_step = 0.0;  ///< last dt of the equilibration run [s]
-  std::size_t packing_sweeps = 0;        ///< minimiser iterations of the geometric packing
+  std::size_t packing_iterations = 0;        ///< minimiser iterations of the geometric packing
   double packing_max_overlap = 0.0;      ///< max overlap / r after the geometric packing [-]
   double packing_pressure = 0.0;         ///< mean stress of the packing, inclusions held [Pa]
   double packing_force_ratio = 0.0;      ///< unbalanced-force ratio of the packing [-]
@@ -179,7 +179,7 @@ inline io::Json to_json(const SpecimenReport& r) {
       {"settle_steps", r.settle_steps},
       {"equilibration_steps", r.equilibration_steps},
       {"equilibration_time_step_s", r.equilibration_time_step},
-      {"packing_iterations", r.packing_sweeps},
+      {"packing_iterations", r.packing_iterations},
       {"packing_max_overlap_ratio", r.packing_max_overlap},
       {"packing_pressure_pa", r.packing_pressure},
       {"packing_force_ratio", r.packing_force_ratio},

@@ -230,7 +230,7 @@ inline SpecimenReport report_from_json(const io::Json& j) {
     r.settle_steps = j.at("settle_steps").get<std::uint64_t>();
     r.equilibration_steps = j.at("equilibration_steps").get<std::uint64_t>();
     r.equilibration_time_step = j.at("equilibration_time_step_s").get<double>();
-    r.packing_sweeps = j.at("packing_iterations").get<std::size_t>();
+    r.packing_iterations = j.at("packing_iterations").get<std::size_t>();
     r.packing_max_overlap = j.at("packing_max_overlap_ratio").get<double>();
     r.packing_pressure = j.at("packing_pressure_pa").get<double>();
     r.packing_force_ratio = j.at("packing_force_ratio").get<double>();

@@ -74,7 +74,9 @@ struct DomainSpec {
 // ---- aggregate ---------------------------------------------------------------------------------
 
 struct AggregateSpec {
-  double volume_fraction = 0.35;  ///< φ_a [-], union (clump) volume over the domain volume
+  /// φ_a [-], union (clump) volume over the domain volume. The default suits the default mould
+  /// and fibres (0.25: random placement around 1 % of 30 mm fibres stalls near 0.28).
+  double volume_fraction = 0.25;
   /// Sieve curve (size [m], mass % passing), strictly increasing sizes, non-decreasing percentages.
   std::vector<SievePoint> sieve_curve = {{4.75e-3, 0.0}, {9.5e-3, 100.0}};
   AggregateTemplateSetParams templates;  ///< K random ellipsoid templates (five by default)
@@ -128,7 +130,9 @@ struct FiberSpec {
   double concentration = 50.0;    ///< κ [-] of the axial von Mises–Fisher distribution (aligned only)
   double density = 7800.0;        ///< ρ_f [kg/m³]
   FiberVolumeBasis volume_basis = FiberVolumeBasis::balls;
-  FiberPlacement placement = FiberPlacement::after_aggregates;
+  /// The default places the study's long fibres first (they could not be placed afterwards);
+  /// after_aggregates is the study's own order, for short fibres.
+  FiberPlacement placement = FiberPlacement::before_aggregates;
   /// Largest overlap [fraction of r_f] a new fibre may have with aggregates or other fibres when
   /// placed (step 2); the settling run (step 3) pushes these apart.
   double initial_overlap_ratio = 0.25;
@@ -194,8 +198,9 @@ struct MatrixSpec {
   double max_radius = 0.72e-3;     ///< r_max [m] (study: 0.72 mm)
   /// n [-] = 1 − Σ V_ball / (V_domain − V_aggregate − V_fiber). Pick it near the porosity at which
   /// the balls jam in this geometry (walls and aggregate surfaces loosen the packing: measured
-  /// 0.40 in a 15 mm box of balls alone, 0.46 in a 20 mm cylinder with 30 % aggregates; docs/specimen.md).
-  double target_porosity = 0.42;
+  /// 0.40 in a 15 mm box of balls alone, 0.47 in a 20 mm cylinder with 30 % aggregates, 0.44 in the
+  /// default 37 mm × 75 mm mould; docs/specimen.md).
+  double target_porosity = 0.45;
   /// How far the builder may move the porosity from the target (by scaling all matrix radii) to
   /// bring the locked-in stress to equilibration.target_stress [-]; 0 keeps the target exactly.
   double porosity_tolerance = 0.01;
