@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <filesystem>
 #include <fstream>
+#include <cstring>
 #include <map>
 #include <set>
 #include <sstream>
@@ -28,7 +30,7 @@ SpecimenSpec small_spec() {
     "seed": 11,
     "domain": {"shape": "cylinder", "diameter": 0.016, "height": 0.024},
     "aggregate": {"volume_fraction": 0.25, "sieve_curve": [[0.003, 0], [0.005, 100]]},
-    "fiber": {"volume_fraction": 0.02, "balls_per_fiber": 10, "ball_radius": 0.0004},
+    "fiber": {"volume_fraction": 0.02, "balls_per_fiber": 10, "ball_radius": 0.0004, "placement": "after_aggregates"},
     "matrix": {"target_porosity": 0.49}
   })"));
 }
@@ -47,239 +49,243 @@ std::filesystem::path scratch_dir(const std::string& name) {
 
 }  // namespace
 
-TEST_CASE("builder: volume fractions within 0.2 points of the target, porosity within 0.01") {
-  const SpecimenReport& r = built().report;
-  MESSAGE("aggregate " << r.aggregate_volume_fraction.achieved << ", fibre " << r.fiber_volume_fraction.achieved
-                       << ", porosity " << r.matrix_porosity.achieved << ", particles " << r.particle_count
-                       << ", build " << r.build_time_s << " s");
-  CHECK(std::abs(r.aggregate_volume_fraction.achieved - 0.25) <= 0.002);
-  CHECK(std::abs(r.fiber_volume_fraction.achieved - 0.02) <= 0.002);
-  CHECK(std::abs(r.matrix_porosity.achieved - 0.49) <= 0.01 + 1e-12);
-  // The report's fractions agree with the particles themselves.
-  const Specimen& s = built();
-  double v_fiber = 0.0, v_matrix = 0.0, v_agg = 0.0;
-  for (std::size_t i = 0; i < s.particles.size(); ++i) {
-    const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(s.particles.radius[i], 3);
-    if (s.particles.phase[i] == kFiberPhase) v_fiber += v;
-    if (s.particles.phase[i] == kMatrixPhase) v_matrix += v;
-  }
-  for (std::size_t b = 0; b < s.particles.clumps.size(); ++b) v_agg += s.particles.clumps.real_mass[b] / s.spec.aggregate.density;
-  const double V = s.spec.domain.volume();
-  CHECK(v_fiber / V == doctest::Approx(r.fiber_volume_fraction.achieved).epsilon(1e-9));
-  CHECK(v_agg / V == doctest::Approx(r.aggregate_volume_fraction.achieved).epsilon(1e-9));
-  CHECK(1.0 - v_matrix / (V - v_agg - v_fiber) == doctest::Approx(r.matrix_porosity.achieved).epsilon(1e-9));
-}
-
-TEST_CASE("builder: equilibrated, with a small locked-in stress") {
-  const SpecimenReport& r = built().report;
-  MESSAGE("ratio " << r.unbalanced_force_ratio << " after " << r.equilibration_steps << " steps, mean stress "
-                   << r.mean_stress << " Pa, radius scale " << r.radius_scale);
-  CHECK(r.equilibrium_reached);
-  CHECK(r.unbalanced_force_ratio < 1e-4);
-  CHECK(r.mean_stress > 0.0);
-  CHECK(r.mean_stress < 30e6);
-}
-
-TEST_CASE("builder: no aggregate overlaps another; no fibre or matrix ball inside an aggregate") {
-  const Specimen& s = built();
-  const std::vector<Polyhedron> polys = aggregate_polyhedra(s);
-  REQUIRE(polys.size() == s.aggregates.size());
-  REQUIRE(!polys.empty());
-  // Exact separating-axis test, and independently: no vertex of one inside the other.
-  std::size_t near_pairs = 0;
-  for (std::size_t a = 0; a < polys.size(); ++a)
-    for (std::size_t b = a + 1; b < polys.size(); ++b) {
-      const auto sa = builder_detail::convex_shape(polys[a]), sb = builder_detail::convex_shape(polys[b]);
-      if ((sa.center - sb.center).norm() > sa.bounding_radius + sb.bounding_radius) continue;
-      ++near_pairs;
-      CHECK(builder_detail::separation(sa, sb) > 0.0);
-      for (const Vec3& v : polys[a].vertices()) CHECK_FALSE(polys[b].contains(v));
-      for (const Vec3& v : polys[b].vertices()) CHECK_FALSE(polys[a].contains(v));
+// One test case (CTest runs each case in its own process, so the specimen is built once per
+// process): the checks are its subcases.
+TEST_CASE("builder: the small SFRC specimen") {
+  SUBCASE("volume fractions within 0.2 points of the target, porosity within 0.01") {
+    const SpecimenReport& r = built().report;
+    MESSAGE("aggregate " << r.aggregate_volume_fraction.achieved << ", fibre " << r.fiber_volume_fraction.achieved
+                         << ", porosity " << r.matrix_porosity.achieved << ", particles " << r.particle_count
+                         << ", build " << r.build_time_s << " s");
+    CHECK(std::abs(r.aggregate_volume_fraction.achieved - 0.25) <= 0.002);
+    CHECK(std::abs(r.fiber_volume_fraction.achieved - 0.02) <= 0.002);
+    CHECK(std::abs(r.matrix_porosity.achieved - 0.49) <= 0.01 + 1e-12);
+    // The report's fractions agree with the particles themselves.
+    const Specimen& s = built();
+    double v_fiber = 0.0, v_matrix = 0.0, v_agg = 0.0;
+    for (std::size_t i = 0; i < s.particles.size(); ++i) {
+      const double v = 4.0 / 3.0 * std::numbers::pi * std::pow(s.particles.radius[i], 3);
+      if (s.particles.phase[i] == kFiberPhase) v_fiber += v;
+      if (s.particles.phase[i] == kMatrixPhase) v_matrix += v;
     }
-  MESSAGE(near_pairs << " aggregate pairs within bounding-sphere reach");
-  // Fibre and matrix balls: centre outside every polyhedron, by at least half a radius. (The pebble
-  // union, not the polyhedron, is the DEM body: where it leaves a scallop under a face or does not
-  // reach into a corner, a ball's surface can dip below the face by the scallop's depth.)
-  double worst_fiber = 1e9, worst_matrix = 1e9;
-  for (std::size_t i = s.fiber_begin(); i < s.particles.size(); ++i) {
-    const Vec3 c = s.particles.position(i);
-    const double r = s.particles.radius[i];
-    for (const Polyhedron& p : polys) {
-      if ((c - p.centroid()).norm() > r + p.bounding_box().sizes().norm()) continue;
-      const double d = p.signed_distance(c) / r;
-      if (s.particles.phase[i] == kFiberPhase) worst_fiber = std::min(worst_fiber, d);
-      else worst_matrix = std::min(worst_matrix, d);
+    for (std::size_t b = 0; b < s.particles.clumps.size(); ++b) v_agg += s.particles.clumps.real_mass[b] / s.spec.aggregate.density;
+    const double V = s.spec.domain.volume();
+    CHECK(v_fiber / V == doctest::Approx(r.fiber_volume_fraction.achieved).epsilon(1e-9));
+    CHECK(v_agg / V == doctest::Approx(r.aggregate_volume_fraction.achieved).epsilon(1e-9));
+    CHECK(1.0 - v_matrix / (V - v_agg - v_fiber) == doctest::Approx(r.matrix_porosity.achieved).epsilon(1e-9));
+  }
+
+  SUBCASE("equilibrated, with a small locked-in stress") {
+    const SpecimenReport& r = built().report;
+    MESSAGE("ratio " << r.unbalanced_force_ratio << " after " << r.equilibration_steps << " steps, mean stress "
+                     << r.mean_stress << " Pa, radius scale " << r.radius_scale);
+    CHECK(r.equilibrium_reached);
+    CHECK(r.unbalanced_force_ratio < 1e-4);
+    CHECK(r.mean_stress > 0.0);
+    CHECK(r.mean_stress < 30e6);
+  }
+
+  SUBCASE("no aggregate overlaps another; no fibre or matrix ball inside an aggregate") {
+    const Specimen& s = built();
+    const std::vector<Polyhedron> polys = aggregate_polyhedra(s);
+    REQUIRE(polys.size() == s.aggregates.size());
+    REQUIRE(!polys.empty());
+    // Exact separating-axis test, and independently: no vertex of one inside the other.
+    std::size_t near_pairs = 0;
+    for (std::size_t a = 0; a < polys.size(); ++a)
+      for (std::size_t b = a + 1; b < polys.size(); ++b) {
+        const auto sa = builder_detail::convex_shape(polys[a]), sb = builder_detail::convex_shape(polys[b]);
+        if ((sa.center - sb.center).norm() > sa.bounding_radius + sb.bounding_radius) continue;
+        ++near_pairs;
+        CHECK(builder_detail::separation(sa, sb) > 0.0);
+        for (const Vec3& v : polys[a].vertices()) CHECK_FALSE(polys[b].contains(v));
+        for (const Vec3& v : polys[b].vertices()) CHECK_FALSE(polys[a].contains(v));
+      }
+    MESSAGE(near_pairs << " aggregate pairs within bounding-sphere reach");
+    // Fibre and matrix balls: centre outside every polyhedron, by at least half a radius. (The pebble
+    // union, not the polyhedron, is the DEM body: where it leaves a scallop under a face or does not
+    // reach into a corner, a ball's surface can dip below the face by the scallop's depth.)
+    double worst_fiber = 1e9, worst_matrix = 1e9;
+    for (std::size_t i = s.fiber_begin(); i < s.particles.size(); ++i) {
+      const Vec3 c = s.particles.position(i);
+      const double r = s.particles.radius[i];
+      for (const Polyhedron& p : polys) {
+        if ((c - p.centroid()).norm() > r + p.bounding_box().sizes().norm()) continue;
+        const double d = p.signed_distance(c) / r;
+        if (s.particles.phase[i] == kFiberPhase) worst_fiber = std::min(worst_fiber, d);
+        else worst_matrix = std::min(worst_matrix, d);
+      }
     }
+    MESSAGE("least distance centre–polyhedron / r: fibre balls " << worst_fiber << ", matrix balls " << worst_matrix);
+    CHECK(worst_fiber > 0.5);
+    CHECK(worst_matrix > 0.5);
+    CHECK(s.report.fiber_balls_inside_aggregates == 0);
+    CHECK(s.report.matrix_balls_inside_aggregates == 0);
+    CHECK(s.report.aggregate_overlaps == 0);
   }
-  MESSAGE("least distance centre–polyhedron / r: fibre balls " << worst_fiber << ", matrix balls " << worst_matrix);
-  CHECK(worst_fiber > 0.5);
-  CHECK(worst_matrix > 0.5);
-  CHECK(s.report.fiber_balls_inside_aggregates == 0);
-  CHECK(s.report.matrix_balls_inside_aggregates == 0);
-  CHECK(s.report.aggregate_overlaps == 0);
-}
 
-TEST_CASE("builder: overlaps between balls stay below the stated tolerance") {
-  const Specimen& s = built();
-  const core::ParticleStore& p = s.particles;
-  const double tol = s.spec.equilibration.overlap_tolerance;
-  double worst = 0.0;
-  // Brute force over the balls (not the pebbles), independent of the builder's grids.
-  for (std::size_t i = s.fiber_begin(); i < p.size(); ++i)
-    for (std::size_t j = i + 1; j < p.size(); ++j) {
-      if (s.fiber[i] >= 0 && s.fiber[i] == s.fiber[j]) continue;  // a fibre's own links touch exactly
-      const double ov = p.radius[i] + p.radius[j] - (p.position(i) - p.position(j)).norm();
-      worst = std::max(worst, ov / std::min(p.radius[i], p.radius[j]));
+  SUBCASE("overlaps between balls stay below the stated tolerance") {
+    const Specimen& s = built();
+    const core::ParticleStore& p = s.particles;
+    const double tol = s.spec.equilibration.overlap_tolerance;
+    double worst = 0.0;
+    // Brute force over the balls (not the pebbles), independent of the builder's grids.
+    for (std::size_t i = s.fiber_begin(); i < p.size(); ++i)
+      for (std::size_t j = i + 1; j < p.size(); ++j) {
+        if (s.fiber[i] >= 0 && s.fiber[i] == s.fiber[j]) continue;  // a fibre's own links touch exactly
+        const double ov = p.radius[i] + p.radius[j] - (p.position(i) - p.position(j)).norm();
+        worst = std::max(worst, ov / std::min(p.radius[i], p.radius[j]));
+      }
+    MESSAGE("max ball overlap " << worst << " of the smaller radius (tolerance " << tol << "), with pebbles "
+                                << s.report.max_pebble_overlap_ratio);
+    CHECK(worst < tol);
+    CHECK(worst == doctest::Approx(s.report.max_overlap_ratio).epsilon(1e-9));
+    CHECK(s.report.max_pebble_overlap_ratio < 2 * tol);
+  }
+
+  SUBCASE("labels, flexible fibres and bonds") {
+    const Specimen& s = built();
+    const core::ParticleStore& p = s.particles;
+    REQUIRE(s.body.size() == p.size());
+    REQUIRE(s.fiber.size() == p.size());
+    // Aggregates are rigid clumps; fibres and matrix balls are free balls.
+    CHECK(p.clumps.size() == s.aggregates.size());
+    std::set<std::int32_t> matrix_bodies;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.phase[i] == kAggregatePhase) {
+        CHECK(p.fixed[i] == core::kPebble);
+      } else {
+        CHECK(p.fixed[i] == core::kFree);
+        CHECK(p.body[i] == core::kNoBody);
+      }
+      if (p.phase[i] == kMatrixPhase) CHECK(matrix_bodies.insert(s.body[i]).second);  // each its own body
     }
-  MESSAGE("max ball overlap " << worst << " of the smaller radius (tolerance " << tol << "), with pebbles "
-                              << s.report.max_pebble_overlap_ratio);
-  CHECK(worst < tol);
-  CHECK(worst == doctest::Approx(s.report.max_overlap_ratio).epsilon(1e-9));
-  CHECK(s.report.max_pebble_overlap_ratio < 2 * tol);
-}
-
-TEST_CASE("builder: labels, flexible fibres and bonds") {
-  const Specimen& s = built();
-  const core::ParticleStore& p = s.particles;
-  REQUIRE(s.body.size() == p.size());
-  REQUIRE(s.fiber.size() == p.size());
-  // Aggregates are rigid clumps; fibres and matrix balls are free balls.
-  CHECK(p.clumps.size() == s.aggregates.size());
-  std::set<std::int32_t> matrix_bodies;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.phase[i] == kAggregatePhase) {
-      CHECK(p.fixed[i] == core::kPebble);
-    } else {
-      CHECK(p.fixed[i] == core::kFree);
-      CHECK(p.body[i] == core::kNoBody);
+    CHECK(matrix_bodies.size() == s.report.phases[0].bodies);
+    // Every fibre link is bonded; every bond joins a bonded group of Table 1.
+    std::set<std::pair<std::uint32_t, std::uint32_t>> bonds;
+    for (const BondPair& b : s.bonds) {
+      CHECK(b.a < b.b);
+      bonds.insert({b.a, b.b});
+      const bool fiber_link = s.fiber[b.a] >= 0 && s.fiber[b.a] == s.fiber[b.b] && b.b == b.a + 1;
+      const bool with_matrix = p.phase[b.a] == kMatrixPhase || p.phase[b.b] == kMatrixPhase;
+      CHECK((fiber_link || with_matrix));
     }
-    if (p.phase[i] == kMatrixPhase) CHECK(matrix_bodies.insert(s.body[i]).second);  // each its own body
+    CHECK(bonds.size() == s.bonds.size());
+    std::size_t links = 0;
+    for (const FiberRecord& f : s.fibers)
+      for (std::uint32_t k = 0; k + 1 < f.count; ++k, ++links) CHECK(bonds.count({f.first + k, f.first + k + 1}) == 1);
+    CHECK(links == s.fibers.size() * 9);
+    std::size_t per_group = 0;
+    for (const GroupCount& g : s.report.groups) per_group += g.bonds;
+    CHECK(per_group == s.bonds.size());
+    CHECK(s.report.matrix_coordination_number > 4.0);
   }
-  CHECK(matrix_bodies.size() == s.report.phases[0].bodies);
-  // Every fibre link is bonded; every bond joins a bonded group of Table 1.
-  std::set<std::pair<std::uint32_t, std::uint32_t>> bonds;
-  for (const BondPair& b : s.bonds) {
-    CHECK(b.a < b.b);
-    bonds.insert({b.a, b.b});
-    const bool fiber_link = s.fiber[b.a] >= 0 && s.fiber[b.a] == s.fiber[b.b] && b.b == b.a + 1;
-    const bool with_matrix = p.phase[b.a] == kMatrixPhase || p.phase[b.b] == kMatrixPhase;
-    CHECK((fiber_link || with_matrix));
-  }
-  CHECK(bonds.size() == s.bonds.size());
-  std::size_t links = 0;
-  for (const FiberRecord& f : s.fibers)
-    for (std::uint32_t k = 0; k + 1 < f.count; ++k, ++links) CHECK(bonds.count({f.first + k, f.first + k + 1}) == 1);
-  CHECK(links == s.fibers.size() * 9);
-  std::size_t per_group = 0;
-  for (const GroupCount& g : s.report.groups) per_group += g.bonds;
-  CHECK(per_group == s.bonds.size());
-  CHECK(s.report.matrix_coordination_number > 4.0);
-}
 
-TEST_CASE("builder: every contact of the ready simulation has the law of Table 1") {
-  const Specimen& s = built();
-  auto sim = make_study_simulation(s, integrator::CentralDifference{0.7});
-  CHECK(sim.bond_count() == s.bonds.size());
-  sim.step(1e-9);  // finds the touching pairs that are not bonded
-  const auto& p = sim.particles();
-  auto name = [&](std::uint32_t i, std::uint32_t j) {
-    std::string a = phase_names()[p.phase[i]], b = phase_names()[p.phase[j]];
-    if (a > b) std::swap(a, b);
-    return a + "-" + b;
-  };
-  std::map<std::string, std::size_t> seen;
-  const auto& lin = sim.contacts<contact::Linear>();
-  for (std::size_t c = 0; c < lin.size(); ++c) {
-    const std::string g = name(lin.i[c], lin.j[c]);
-    ++seen["linear:" + g];
-    // Table 1: linear with friction between different fibres, fibre–aggregate, aggregate–aggregate.
-    CHECK((g == "aggregate-fiber" || g == "aggregate-aggregate" || g == "fiber-fiber"));
-    if (g == "fiber-fiber") CHECK(s.fiber[lin.i[c]] != s.fiber[lin.j[c]]);
-  }
-  const auto& lpb = sim.contacts<contact::LinearParallelBond>();
-  for (std::size_t c = 0; c < lpb.size(); ++c) {
-    const std::string g = name(lpb.i[c], lpb.j[c]);
-    ++seen["linear_parallel_bond:" + g];
-    // Matrix–matrix, ITZ and inside a fibre; a fibre's contacts are its bonded links.
-    CHECK((g == "matrix-matrix" || g == "aggregate-matrix" || g == "fiber-fiber"));
-    if (g == "fiber-fiber") {
-      CHECK(s.fiber[lpb.i[c]] == s.fiber[lpb.j[c]]);
-      CHECK(contact::LinearParallelBond::is_bonded(lpb.state[c]));
+  SUBCASE("every contact of the ready simulation has the law of Table 1") {
+    const Specimen& s = built();
+    auto sim = make_study_simulation(s, integrator::CentralDifference{0.7});
+    CHECK(sim.bond_count() == s.bonds.size());
+    sim.step(1e-9);  // finds the touching pairs that are not bonded
+    const auto& p = sim.particles();
+    auto name = [&](std::uint32_t i, std::uint32_t j) {
+      std::string a = phase_names()[p.phase[i]], b = phase_names()[p.phase[j]];
+      if (a > b) std::swap(a, b);
+      return a + "-" + b;
+    };
+    std::map<std::string, std::size_t> seen;
+    const auto& lin = sim.contacts<contact::Linear>();
+    for (std::size_t c = 0; c < lin.size(); ++c) {
+      const std::string g = name(lin.i[c], lin.j[c]);
+      ++seen["linear:" + g];
+      // Table 1: linear with friction between different fibres, fibre–aggregate, aggregate–aggregate.
+      CHECK((g == "aggregate-fiber" || g == "aggregate-aggregate" || g == "fiber-fiber"));
+      if (g == "fiber-fiber") CHECK(s.fiber[lin.i[c]] != s.fiber[lin.j[c]]);
     }
+    const auto& lpb = sim.contacts<contact::LinearParallelBond>();
+    for (std::size_t c = 0; c < lpb.size(); ++c) {
+      const std::string g = name(lpb.i[c], lpb.j[c]);
+      ++seen["linear_parallel_bond:" + g];
+      // Matrix–matrix, ITZ and inside a fibre; a fibre's contacts are its bonded links.
+      CHECK((g == "matrix-matrix" || g == "aggregate-matrix" || g == "fiber-fiber"));
+      if (g == "fiber-fiber") {
+        CHECK(s.fiber[lpb.i[c]] == s.fiber[lpb.j[c]]);
+        CHECK(contact::LinearParallelBond::is_bonded(lpb.state[c]));
+      }
+    }
+    const auto& soft = sim.contacts<contact::SoftBond>();
+    for (std::size_t c = 0; c < soft.size(); ++c) {
+      const std::string g = name(soft.i[c], soft.j[c]);
+      ++seen["soft_bond:" + g];
+      CHECK(g == "fiber-matrix");
+    }
+    for (const auto& [k, n] : seen) MESSAGE(k << ": " << n);
+    CHECK(seen["linear_parallel_bond:matrix-matrix"] > 0);
+    CHECK(seen["linear_parallel_bond:aggregate-matrix"] > 0);
+    CHECK(seen["linear_parallel_bond:fiber-fiber"] == s.fibers.size() * 9);
+    CHECK(seen["soft_bond:fiber-matrix"] > 0);
+    // The bonded specimen holds together for a few steps of its own time step.
+    const double dt = 0.3 * sim.critical_time_step().critical;
+    for (int k = 0; k < 20; ++k) sim.step(dt);
+    CHECK(sim.bond_count() == s.bonds.size());
+    CHECK(sim.cracks().size() == 0);
   }
-  const auto& soft = sim.contacts<contact::SoftBond>();
-  for (std::size_t c = 0; c < soft.size(); ++c) {
-    const std::string g = name(soft.i[c], soft.j[c]);
-    ++seen["soft_bond:" + g];
-    CHECK(g == "fiber-matrix");
-  }
-  for (const auto& [k, n] : seen) MESSAGE(k << ": " << n);
-  CHECK(seen["linear_parallel_bond:matrix-matrix"] > 0);
-  CHECK(seen["linear_parallel_bond:aggregate-matrix"] > 0);
-  CHECK(seen["linear_parallel_bond:fiber-fiber"] == s.fibers.size() * 9);
-  CHECK(seen["soft_bond:fiber-matrix"] > 0);
-  // The bonded specimen holds together for a few steps of its own time step.
-  const double dt = 0.3 * sim.critical_time_step().critical;
-  for (int k = 0; k < 20; ++k) sim.step(dt);
-  CHECK(sim.bond_count() == s.bonds.size());
-  CHECK(sim.cracks().size() == 0);
-}
 
-TEST_CASE("builder: a saved specimen reloads bit for bit, and VTK is written") {
-  const Specimen& s = built();
-  const std::filesystem::path dir = scratch_dir("specimen_save");
-  save_specimen(s, dir / "specimen.json");
-  CHECK(std::filesystem::exists(dir / "specimen.bin"));
-  const Specimen back = load_specimen(dir / "specimen.json");
-  CHECK(specimen_state_bytes(back) == specimen_state_bytes(s));
-  CHECK(specimen_metadata(back, "specimen.bin") == specimen_metadata(s, "specimen.bin"));
-  CHECK(to_json(back.spec) == to_json(s.spec));
-  // Saving the loaded one gives the same files, byte for byte.
-  save_specimen(back, dir / "again.json");
-  auto read = [](const std::filesystem::path& f) {
-    std::ifstream in(f, std::ios::binary);
-    std::stringstream b;
-    b << in.rdbuf();
-    return b.str();
-  };
-  CHECK(read(dir / "again.bin") == read(dir / "specimen.bin"));
-  // A loaded specimen makes the same simulation.
-  auto a = make_study_simulation(s, integrator::CentralDifference{0.7});
-  auto b = make_study_simulation(back, integrator::CentralDifference{0.7});
-  a.step(1e-9), b.step(1e-9);
-  CHECK(a.contact_count() == b.contact_count());
-  CHECK(std::memcmp(a.particles().x.data(), b.particles().x.data(), a.particles().size() * sizeof(double)) == 0);
-  // A state file of another layout is refused.
-  {
-    std::ofstream bad(dir / "specimen.bin", std::ios::binary | std::ios::trunc);
-    bad << "not a specimen";
-  }
-  CHECK_THROWS_AS(load_specimen(dir / "specimen.json"), InputError);
+  SUBCASE("a saved specimen reloads bit for bit, and VTK is written") {
+    const Specimen& s = built();
+    const std::filesystem::path dir = scratch_dir("specimen_save");
+    save_specimen(s, dir / "specimen.json");
+    CHECK(std::filesystem::exists(dir / "specimen.bin"));
+    const Specimen back = load_specimen(dir / "specimen.json");
+    CHECK(specimen_state_bytes(back) == specimen_state_bytes(s));
+    CHECK(specimen_metadata(back, "specimen.bin") == specimen_metadata(s, "specimen.bin"));
+    CHECK(to_json(back.spec) == to_json(s.spec));
+    // Saving the loaded one gives the same files, byte for byte.
+    save_specimen(back, dir / "again.json");
+    auto read = [](const std::filesystem::path& f) {
+      std::ifstream in(f, std::ios::binary);
+      std::stringstream b;
+      b << in.rdbuf();
+      return b.str();
+    };
+    CHECK(read(dir / "again.bin") == read(dir / "specimen.bin"));
+    // A loaded specimen makes the same simulation.
+    auto a = make_study_simulation(s, integrator::CentralDifference{0.7});
+    auto b = make_study_simulation(back, integrator::CentralDifference{0.7});
+    a.step(1e-9), b.step(1e-9);
+    CHECK(a.contact_count() == b.contact_count());
+    CHECK(std::memcmp(a.particles().x.data(), b.particles().x.data(), a.particles().size() * sizeof(double)) == 0);
+    // A state file of another layout is refused.
+    {
+      std::ofstream bad(dir / "specimen.bin", std::ios::binary | std::ios::trunc);
+      bad << "not a specimen";
+    }
+    CHECK_THROWS_AS(load_specimen(dir / "specimen.json"), InputError);
 
-  write_vtu(s, dir / "specimen.vtu");
-  const std::string vtu = read(dir / "specimen.vtu");
-  CHECK(vtu.find("NumberOfPoints=\"" + std::to_string(s.particles.size()) + "\"") != std::string::npos);
-  for (const char* field : {"Name=\"radius\"", "Name=\"phase\"", "Name=\"body\"", "Name=\"fiber\""})
-    CHECK(vtu.find(field) != std::string::npos);
-  std::filesystem::remove_all(dir);
-}
-
-TEST_CASE("builder: the report is complete and in JSON with target/achieved pairs") {
-  const Json j = to_json(built().report);
-  for (const char* k : {"aggregate_volume_fraction", "fiber_volume_fraction", "matrix_porosity"}) {
-    REQUIRE(j.contains(k));
-    CHECK(j[k].contains("target"));
-    CHECK(j[k].contains("achieved"));
+    write_vtu(s, dir / "specimen.vtu");
+    const std::string vtu = read(dir / "specimen.vtu");
+    CHECK(vtu.find("NumberOfPoints=\"" + std::to_string(s.particles.size()) + "\"") != std::string::npos);
+    for (const char* field : {"Name=\"radius\"", "Name=\"phase\"", "Name=\"body\"", "Name=\"fiber\""})
+      CHECK(vtu.find(field) != std::string::npos);
+    std::filesystem::remove_all(dir);
   }
-  for (const char* k : {"phases", "groups", "coordination_number", "fiber_orientation_tensor", "aggregate_shape",
-                        "unbalanced_force_ratio", "seed", "build_time_s"})
-    CHECK(j.contains(k));
-  CHECK(j["groups"].size() == 6);
-  CHECK(j["aggregate_shape"]["count"].get<std::size_t>() == built().aggregates.size());
-  CHECK(j["aggregate_shape"]["elongation"]["mean"].get<double>() > 0.5);
-  const Vec3 e = built().report.fiber_orientation_eigenvalues;
-  CHECK(e.sum() == doctest::Approx(1.0));
-  CHECK(report_from_json(j).particle_count == built().report.particle_count);
+
+  SUBCASE("the report is complete and in JSON with target/achieved pairs") {
+    const Json j = to_json(built().report);
+    for (const char* k : {"aggregate_volume_fraction", "fiber_volume_fraction", "matrix_porosity"}) {
+      REQUIRE(j.contains(k));
+      CHECK(j[k].contains("target"));
+      CHECK(j[k].contains("achieved"));
+    }
+    for (const char* k : {"phases", "groups", "coordination_number", "fiber_orientation_tensor", "aggregate_shape",
+                          "unbalanced_force_ratio", "seed", "build_time_s"})
+      CHECK(j.contains(k));
+    CHECK(j["groups"].size() == 6);
+    CHECK(j["aggregate_shape"]["count"].get<std::size_t>() == built().aggregates.size());
+    CHECK(j["aggregate_shape"]["elongation"]["mean"].get<double>() > 0.5);
+    const Vec3 e = built().report.fiber_orientation_eigenvalues;
+    CHECK(e.sum() == doctest::Approx(1.0));
+    CHECK(report_from_json(j).particle_count == built().report.particle_count);
+  }
 }
 
 TEST_CASE("builder: fractions that cannot be placed give a clear error") {
