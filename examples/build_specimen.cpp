@@ -86,8 +86,9 @@ Options parse_arguments(int argc, char** argv) {
   return o;
 }
 
-/// The embedded default with the user's config merged over it (RFC 7386); the spec reader then
-/// rejects unknown keys at every level, so a typo in the config is an error, not a default.
+/// The embedded default with the user's config merged over it (RFC 7386; the domain object is
+/// replaced as a whole); the spec reader then rejects unknown keys at every level, so a typo in
+/// the config is an error, not a default.
 Json read_config(const std::string& path) {
   Json config = Json::parse(kDefaultConfig);
   if (path.empty()) return config;
@@ -101,6 +102,9 @@ Json read_config(const std::string& path) {
   }
   if (!user.is_object()) throw InputError("config " + path + " must be a JSON object");
   config.merge_patch(user);
+  // The mould's keys depend on its shape (diameter and height, or size): a config's domain
+  // replaces the default's instead of merging into it.
+  if (user.contains("domain")) config["domain"] = user["domain"];
   return config;
 }
 
