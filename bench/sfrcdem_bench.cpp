@@ -282,6 +282,58 @@ Report build_info() {
   return b;
 }
 
+// ---- what every workload reports ------------------------------------------------------------
+
+/// The figures of a run that every workload reports (common_report).
+struct RunFigures {
+  const char* workload = "";
+  std::size_t steps = 0;           ///< timed steps
+  double loop_s = 0.0;             ///< the timed stepping loop [s]
+  double setup_s = 0.0;            ///< scene and simulation set-up [s]
+  std::optional<double> warmup_s;  ///< the untimed warm-up steps [s], reported when measured
+  std::size_t peak_rss = 0;        ///< VmHWM after the timed loop [B]
+  bool marginal_rss = false;       ///< also report the start-up RSS and the peak above it
+  std::size_t bytes = 0;           ///< Simulation::bytes() [B]
+  double final_kinetic_energy = 0.0;  ///< [J]
+};
+
+/// The opening of a workload's report: run, throughput, time, memory and final energy, in one
+/// order for all workloads; each adds its own figures after these.
+Report common_report(const Options& o, const RunFigures& f) {
+  const double n = static_cast<double>(o.n);
+  Report r;
+  r.add("workload", f.workload);
+  r.add("n", o.n);
+  r.add("steps", f.steps);
+  r.add("warmup_steps", o.warmup);
+  r.add("threads", o.threads);
+  r.add("threads_used", std::size_t{1});
+  r.add("particle_steps_per_s", n * static_cast<double>(f.steps) / f.loop_s, "particle-steps/s");
+  r.add("loop_s", f.loop_s, "s");
+  r.add("setup_s", f.setup_s, "s");
+  if (f.warmup_s) r.add("warmup_s", *f.warmup_s, "s");
+  r.add("peak_rss_bytes", f.peak_rss, "B");
+  r.add("peak_rss_bytes_per_particle", static_cast<double>(f.peak_rss) / n, "B");
+  if (f.marginal_rss) {
+    r.add("baseline_rss_bytes", o.baseline_rss, "B");
+    r.add("peak_rss_marginal_bytes_per_particle",
+          static_cast<double>(f.peak_rss > o.baseline_rss ? f.peak_rss - o.baseline_rss : 0) / n, "B");
+  }
+  r.add("bytes", f.bytes, "B");
+  r.add("bytes_per_particle", static_cast<double>(f.bytes) / n, "B");
+  r.add("final_kinetic_energy_j", f.final_kinetic_energy, "J");
+  return r;
+}
+
+/// The opening of a workload's config: its lattice and whether it is one of PEERS.md's.
+template <class Lattice>
+Report lattice_config(const Lattice& lat) {
+  Report cfg;
+  cfg.add("lattice", std::to_string(lat.nx) + "x" + std::to_string(lat.ny) + "x" + std::to_string(lat.nz));
+  cfg.add("lattice_from_peers", lat.peer);
+  return cfg;
+}
+
 // ---- deterministic random numbers -----------------------------------------------------------
 
 /// u in [0, 1) from the top 53 bits of one mt19937_64 draw: u = (r >> 11)·2⁻⁵³. Written out
@@ -605,25 +657,9 @@ Report run(const Options& o) {
       std::make_index_sequence<6>{});
   const sfrcdem::TimeStepEstimate dt_est = sim.critical_time_step();
 
-  Report r;
-  r.add("workload", "granular_settle");
-  r.add("n", o.n);
-  r.add("steps", steps);
-  r.add("warmup_steps", o.warmup);
-  r.add("threads", o.threads);
-  r.add("threads_used", std::size_t{1});
-  r.add("particle_steps_per_s", static_cast<double>(o.n) * static_cast<double>(steps) / loop_s, "particle-steps/s");
-  r.add("loop_s", loop_s, "s");
-  r.add("setup_s", setup_s, "s");
-  r.add("warmup_s", warmup_s, "s");
-  r.add("peak_rss_bytes", peak_rss, "B");
-  r.add("peak_rss_bytes_per_particle", static_cast<double>(peak_rss) / o.n, "B");
-  r.add("baseline_rss_bytes", o.baseline_rss, "B");
-  r.add("peak_rss_marginal_bytes_per_particle",
-        static_cast<double>(peak_rss > o.baseline_rss ? peak_rss - o.baseline_rss : 0) / o.n, "B");
-  r.add("bytes", bytes, "B");
-  r.add("bytes_per_particle", static_cast<double>(bytes) / o.n, "B");
-  r.add("final_kinetic_energy_j", kinetic, "J");
+  Report r = common_report(o, {.workload = "granular_settle", .steps = steps, .loop_s = loop_s, .setup_s = setup_s,
+                                .warmup_s = warmup_s, .peak_rss = peak_rss, .marginal_rss = true, .bytes = bytes,
+                                .final_kinetic_energy = kinetic});
   r.add("contacts_at_end", ball_contacts + wall_count);
   r.add("ball_contacts_at_end", ball_contacts);
   r.add("wall_contacts_at_end", wall_count);
@@ -632,9 +668,7 @@ Report run(const Options& o) {
   r.add("neighbor_pairs_at_end", sim.neighbors().pair_count());
   r.add("critical_time_step_at_end_s", dt_est.critical, "s");
 
-  Report cfg;
-  cfg.add("lattice", std::to_string(lat.nx) + "x" + std::to_string(lat.ny) + "x" + std::to_string(lat.nz));
-  cfg.add("lattice_from_peers", lat.peer);
+  Report cfg = lattice_config(lat);
   cfg.add("box_m", std::to_string(lat.nx * kSpacing) + " x " + std::to_string(lat.ny * kSpacing) + " x " +
                        std::to_string(lat.nz * kSpacing));
   cfg.add("seed", static_cast<std::size_t>(o.seed));
@@ -758,21 +792,9 @@ Report run(const Options& o) {
   const double loop_s = seconds_between(t0, Clock::now());
 
   const std::size_t peak_rss = proc_status_bytes("VmHWM");
-  Report r;
-  r.add("workload", "bonded_compression");
-  r.add("n", o.n);
-  r.add("steps", steps);
-  r.add("warmup_steps", o.warmup);
-  r.add("threads", o.threads);
-  r.add("threads_used", std::size_t{1});
-  r.add("particle_steps_per_s", static_cast<double>(o.n) * static_cast<double>(steps) / loop_s, "particle-steps/s");
-  r.add("loop_s", loop_s, "s");
-  r.add("setup_s", setup_s, "s");
-  r.add("peak_rss_bytes", peak_rss, "B");
-  r.add("peak_rss_bytes_per_particle", static_cast<double>(peak_rss) / o.n, "B");
-  r.add("bytes", sim.bytes(), "B");
-  r.add("bytes_per_particle", static_cast<double>(sim.bytes()) / o.n, "B");
-  r.add("final_kinetic_energy_j", sim.energy().kinetic, "J");
+  Report r = common_report(o, {.workload = "bonded_compression", .steps = steps, .loop_s = loop_s, .setup_s = setup_s,
+                                .warmup_s = std::nullopt, .peak_rss = peak_rss, .marginal_rss = false,
+                                .bytes = sim.bytes(), .final_kinetic_energy = sim.energy().kinetic});
   r.add("bonds_installed", bonds);
   r.add("intact_bonds", sim.bond_count());
   r.add("cracks", sim.cracks().size());
@@ -780,9 +802,7 @@ Report run(const Options& o) {
   r.add("bottom_platen_force_n", sim.template boundary<0>().force().z(), "N");
   r.add("top_platen_force_n", sim.template boundary<1>().force().z(), "N");
   r.add("neighbor_rebuilds_total", sim.neighbors().builds());
-  Report cfg;
-  cfg.add("lattice", std::to_string(lat.nx) + "x" + std::to_string(lat.ny) + "x" + std::to_string(lat.nz));
-  cfg.add("lattice_from_peers", lat.peer);
+  Report cfg = lattice_config(lat);
   cfg.add("radius_m", kRadius);
   cfg.add("spacing_m", kSpacing);
   cfg.add("bond_normal_stiffness_n_m", kKn);

@@ -35,9 +35,10 @@
 // and the contacts unloaded (SplitHopkinsonBar starts it two steps before the incident front
 // reaches the end node), or the first step of the bar misses the priming force.
 //
-// Contacts as in boundary::Wall: candidates are the balls within the skin of the plane,
-// refreshed when the simulation rebuilds its neighbour list or the platen has moved more than
-// half the skin since; each keeps its law state while it stays a candidate.
+// Contacts as in boundary::Wall, by the same code (wall_contacts.hpp): candidates are the balls
+// within the skin of the plane, refreshed when the simulation rebuilds its neighbour list or the
+// platen has moved more than half the skin since; each keeps its law state while it stays a
+// candidate.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -45,6 +46,7 @@
 #include <utility>
 #include <vector>
 
+#include "sfrcdem/boundary/wall_contacts.hpp"
 #include "sfrcdem/boundary/wall_shapes.hpp"
 #include "sfrcdem/concepts.hpp"
 #include "sfrcdem/contact/contact_geometry.hpp"
@@ -129,18 +131,11 @@ class BarInterface {
   /// step (work() + bar_end_work() + pending_bar_work() = 0; header comment).
   double pending_bar_work() const { return attached_ ? 0.5 * axial_force() * last_step_ : 0.0; }
   const contact::EnergyTally& tally() const { return tally_; }
-  double strain_energy() const {
-    double e = 0.0;
-    for (std::size_t k = 0; k < states_.size(); ++k)
-      if (active_[k]) e += Law::strain_energy(params_, states_[k]);
-    return e;
-  }
-  std::size_t contact_count() const {
-    return static_cast<std::size_t>(std::count(active_.begin(), active_.end(), 1));
-  }
+  double strain_energy() const { return contacts_.strain_energy(params_); }
+  std::size_t contact_count() const { return contacts_.count(); }
   /// Σ translational stiffness of the active contacts at the last step [N/m]: the extra
   /// stiffness on the bar's end node (Bar::stable_time_step_with_end_stiffness).
-  double contact_stiffness() const { return stiffness_sum_; }
+  double contact_stiffness() const { return contacts_.stiffness_sum; }
 
   /// Translational stiffness [N/m] a fresh contact of ball i with this platen would have (the
   /// law's own initialisation at zero gap; a wall contact's stiffness does not depend on the
@@ -160,7 +155,7 @@ class BarInterface {
   }
 
   // ---- Boundary policy ------------------------------------------------------------------
-  void on_neighbor_rebuild(const core::ParticleStore& p, double skin) { rebuild_candidates(p, skin); }
+  void on_neighbor_rebuild(const core::ParticleStore& p, double skin) { contacts_.rebuild(plane_, params_, p, skin); }
 
   /// Initial contact forces before the first step: platen at the bar end, zero increments;
   /// onset bookings are not energy flows (as boundary::Wall::prime).
@@ -200,47 +195,8 @@ class BarInterface {
     // A detached platen stands still (step = 0): a fixed wall where the bar end last was.
     velocity_ = dt > 0 ? step / dt : 0.0;
     last_step_ = step;
-    moved_since_build_ += std::abs(step);
-    if (built_for_ != p.size() || moved_since_build_ > 0.5 * skin_) rebuild_candidates(p, skin_);
-
-    const Vec3 v_platen = axis_ * velocity_;
-    const double h = increment_scale_ * dt;
-    Vec3 total = Vec3::Zero();
-    stiffness_sum_ = 0.0;
-    for (std::size_t k = 0; k < candidates_.size(); ++k) {
-      const std::uint32_t i = candidates_[k];
-      const Vec3 c = p.position(i);
-      const double r = p.radius[i];
-      const WallPoint w = plane_.contact(c, r);
-      contact::ContactGeometry g;
-      g.normal = w.normal;
-      g.gap = w.gap;
-      g.point = c + (r + 0.5 * w.gap) * w.normal;
-      const Vec3 omega = p.angular_velocity(i);
-      const Vec3 v_ball = p.velocity(i) + omega.cross(g.point - c);
-      g.displacement_increment = (v_platen - v_ball) * h;
-      g.rotation_increment = -omega * h;
-      g.twist_angle = 0.5 * h * omega.dot(w.normal);
-      g.radius1 = r;
-      g.radius2 = contact::kWallRadius;
-      g.effective_mass = p.inertial_mass(i);
-      if (!active_[k]) {
-        if (!touching(g)) continue;
-        Law::initialize(params_, g, states_[k]);
-        active_[k] = 1;
-      } else if (!Law::keeps_contact(params_, g, states_[k])) {
-        if constexpr (requires { Law::release(params_, g, states_[k], tally_); })
-          Law::release(params_, g, states_[k], tally_);
-        active_[k] = 0;
-        continue;
-      }
-      const contact::ContactForce f = Law::force(params_, g, states_[k], dt, tally_);
-      // f acts on the platen (piece 2); the ball (piece 1) receives the opposite.
-      p.add_force(i, -f.force);
-      p.add_torque(i, -f.moment - (g.point - c).cross(f.force));
-      total += f.force;
-      stiffness_sum_ += Law::stiffness(params_, states_[k]).translational;
-    }
+    contacts_.follow(plane_, params_, p, std::abs(step));
+    const Vec3 total = contacts_.load(plane_, params_, p, axis_ * velocity_, increment_scale_ * dt, dt, tally_);
     work_ -= 0.5 * (force_ + total).dot(axis_ * step);
     force_ = total;
     if (attached_) bar_->set_force(end_, axial_force(), mode_);
@@ -249,13 +205,7 @@ class BarInterface {
   /// This platen's contact stiffness in the per-particle sums of the time-step estimate.
   void add_stiffness(const core::ParticleStore& p, std::vector<double>& k_translation,
                      std::vector<double>& k_rotation) const {
-    for (std::size_t k = 0; k < candidates_.size(); ++k) {
-      if (!active_[k]) continue;
-      const std::uint32_t i = candidates_[k];
-      const contact::ContactStiffness s = Law::stiffness(params_, states_[k]);
-      k_translation[i] += s.translational;
-      k_rotation[i] += s.rotational + s.shear * p.radius[i] * p.radius[i];
-    }
+    contacts_.add_stiffness(params_, p, k_translation, k_rotation);
   }
 
   /// A checkpoint of the Simulation alone would resume with the bars missing: refuse, loudly,
@@ -270,42 +220,9 @@ class BarInterface {
     throw SimulationError(name_ + ": a simulation coupled to SHPB bars cannot be resumed from a checkpoint");
   }
 
-  std::size_t bytes() const {
-    return candidates_.capacity() * sizeof(std::uint32_t) + states_.capacity() * sizeof(typename Law::State) +
-           active_.capacity();
-  }
+  std::size_t bytes() const { return contacts_.bytes(); }
 
  private:
-  bool touching(const contact::ContactGeometry& g) const {
-    if constexpr (requires { params_.reference_gap; }) return g.gap - params_.reference_gap <= 0.0;
-    else return g.gap <= 0.0;
-  }
-
-  void rebuild_candidates(const core::ParticleStore& p, double skin) {
-    skin_ = skin;
-    moved_since_build_ = 0.0;
-    built_for_ = p.size();
-    double reach = skin;
-    if constexpr (requires { params_.reference_gap; }) reach += std::max(0.0, params_.reference_gap);
-    std::vector<std::uint32_t> next;
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (plane_.contact(p.position(i), p.radius[i]).gap < reach) next.push_back(static_cast<std::uint32_t>(i));
-    // Carry the history of live contacts over (both lists are sorted by particle index).
-    std::vector<typename Law::State> next_states(next.size());
-    std::vector<std::uint8_t> next_active(next.size(), 0);
-    std::size_t old = 0;
-    for (std::size_t k = 0; k < next.size(); ++k) {
-      while (old < candidates_.size() && candidates_[old] < next[k]) ++old;
-      if (old < candidates_.size() && candidates_[old] == next[k] && active_[old]) {
-        next_states[k] = states_[old];
-        next_active[k] = 1;
-      }
-    }
-    candidates_.swap(next);
-    states_.swap(next_states);
-    active_.swap(next_active);
-  }
-
   Params params_;
   std::string name_;
   shpb::Bar* bar_ = nullptr;
@@ -322,15 +239,9 @@ class BarInterface {
   double bar_work_at_attach_ = 0.0, bar_work_ = 0.0;
   Vec3 force_ = Vec3::Zero();
   double work_ = 0.0;
-  double skin_ = 0.0;
-  double moved_since_build_ = 0.0;
-  double stiffness_sum_ = 0.0;
   double increment_scale_ = 1.0;
-  std::size_t built_for_ = static_cast<std::size_t>(-1);
   contact::EnergyTally tally_;
-  std::vector<std::uint32_t> candidates_;
-  std::vector<typename Law::State> states_;
-  std::vector<std::uint8_t> active_;
+  WallContacts<Law> contacts_;
 };
 
 }  // namespace sfrcdem::boundary
