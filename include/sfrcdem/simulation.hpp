@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -108,6 +109,27 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   const neighbor::VerletList& neighbors() const { return neighbors_; }
   const observe::CrackLog& cracks() const { return cracks_; }
 
+  /// Intact bonds per contact group (indexed like groups().groups()).
+  std::vector<std::size_t> bond_count_by_group() const {
+    std::vector<std::size_t> n(groups_.groups().size(), 0);
+    for_each_law([&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      if constexpr (L::bonded) {
+        const auto& cl = std::get<I>(contacts_);
+        for (std::size_t c = 0; c < cl.size(); ++c) n[cl.group[c]] += L::is_bonded(cl.state[c]) ? 1 : 0;
+      }
+    });
+    return n;
+  }
+  /// Contacts per contact group, bonded or not (the residual-contact ratio compares these).
+  std::vector<std::size_t> contact_count_by_group() const {
+    std::vector<std::size_t> n(groups_.groups().size(), 0);
+    for_each_law([&]<std::size_t I>() {
+      for (std::uint32_t g : std::get<I>(contacts_).group) ++n[g];
+    });
+    return n;
+  }
+
   /// Number of intact bonds (all bonded laws).
   std::size_t bond_count() const {
     std::size_t n = 0;
@@ -126,31 +148,15 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   /// stress free at the current configuration, whatever the gap. An unbonded contact of the
   /// pair is replaced. Throws if the group has no bonded law.
   void install_bond(std::uint32_t a, std::uint32_t b) {
-    if (a == b || a >= particles_.size() || b >= particles_.size())
-      throw InputError("install_bond: particles " + std::to_string(a) + " and " + std::to_string(b) +
-                       " are not two particles of the simulation");
-    if (a > b) std::swap(a, b);
-    const std::uint32_t group = groups_.group(particles_.phase[a], particles_.phase[b]);
-    const core::LawChoice choice = groups_.groups()[group].bonded;
-    if (!choice.valid())
-      throw InputError("contact group " + groups_.groups()[group].name + " has no bonded law: cannot bond particles " +
-                       std::to_string(a) + " and " + std::to_string(b));
     if (neighbors_.needs_rebuild(particles_)) rebuild(0.0);
-    const std::uint32_t slot = neighbors_.find(a, b);
-    if (slot != neighbor::kNoSlot && pair_contact_[slot] != kNoContact) remove_encoded(pair_contact_[slot]);
-    else if (slot == neighbor::kNoSlot) remove_pair_without_slot(a, b);
-    const contact::ContactGeometry g = geometry(a, b, 0.0);
-    dispatch_law(choice.law, [&]<std::size_t I>() {
-      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-      if constexpr (L::bonded) {
-        typename L::State s;
-        L::initialize(groups_.template params<I>()[choice.params], g, s);
-        const std::size_t c = std::get<I>(contacts_).add(a, b, group, choice.params, slot, s);
-        if (slot != neighbor::kNoSlot) pair_contact_[slot] = encode(I, c);
-      } else {
-        throw InputError("the bonded law of group " + groups_.groups()[group].name + " is not a bonded law");
-      }
-    });
+    install_bond_on_current_list(a, b);
+  }
+
+  /// Installs a bond on each listed pair, as install_bond does, with one neighbour-list check for
+  /// all of them (the check is O(N), and a specimen installs O(N) bonds).
+  void install_bonds(std::span<const std::pair<std::uint32_t, std::uint32_t>> pairs) {
+    if (neighbors_.needs_rebuild(particles_)) rebuild(0.0);
+    for (const auto& [a, b] : pairs) install_bond_on_current_list(a, b);
   }
 
   /// Installs bonds on every pair whose gap is ≤ `gap_tolerance` [m] and whose group has a
@@ -174,7 +180,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         if (code != kNoContact && is_bonded_code(code)) continue;
         pairs.emplace_back(a, b);
       }
-    for (const auto& [a, b] : pairs) install_bond(a, b);
+    for (const auto& [a, b] : pairs) install_bond_on_current_list(a, b);
     return pairs.size();
   }
   std::size_t install_bonds(double gap_tolerance) {
@@ -254,26 +260,34 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       ([&] { if constexpr (requires { b.add_stiffness(particles_, kt, kr); }) b.add_stiffness(particles_, kt, kr); }(), ...);
     }, boundaries_);
     TimeStepEstimate e;
-    // A clump sums its pebbles' stiffnesses; lever arms reach |d_p| + r_p from the centre.
+    // A clump sums its pebbles' stiffnesses. Rotation is bounded per principal axis a: a force
+    // on a pebble's surface has a lever about a of at most the centre's distance from the axis
+    // plus the radius. (One lever |d_p| + r_p for all axes would pair a long fibre's small
+    // moment about its own axis with its half length: ~(L/r)² too small a step.)
     const core::ClumpStore& clumps = particles_.clumps;
     for (std::size_t b = 0; b < clumps.size(); ++b) {
       if (clumps.fixed[b]) continue;
-      double k_t = 0.0, k_r = 0.0;
+      double k_t = 0.0;
+      Vec3 k_r = Vec3::Zero();
       for (std::uint32_t k = 0; k < clumps.pebble_count[b]; ++k) {
         const std::size_t i = clumps.first_pebble[b] + k;
-        const double lever = clumps.offset[clumps.first_offset[b] + k].norm() + particles_.radius[i];
+        const Vec3& d = clumps.offset[clumps.first_offset[b] + k];  // body (principal) frame
         k_t += kt[i];
-        k_r += kb[i] + (ks[i] + kt[i]) * lever * lever;
+        for (int a = 0; a < 3; ++a) {
+          const double lever = std::sqrt(std::max(0.0, d.squaredNorm() - d[a] * d[a])) + particles_.radius[i];
+          k_r[a] += kb[i] + (ks[i] + kt[i]) * lever * lever;
+        }
       }
       const std::size_t first = clumps.first_pebble[b];
       if (k_t > 0) {
         const double t = std::sqrt(clumps.body[b].mass / k_t);
         if (t < e.critical) e = {t, first, false};
       }
-      if (k_r > 0) {
-        const double t = std::sqrt(clumps.body[b].principal_inertia.minCoeff() / k_r);
-        if (t < e.critical) e = {t, first, true};
-      }
+      for (int a = 0; a < 3; ++a)
+        if (k_r[a] > 0) {
+          const double t = std::sqrt(clumps.body[b].principal_inertia[a] / k_r[a]);
+          if (t < e.critical) e = {t, first, true};
+        }
     }
     for (std::size_t i = 0; i < n; ++i) {
       if (particles_.fixed[i] != core::kFree) continue;
@@ -403,6 +417,34 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   }
 
  private:
+  // install_bond once the neighbour list is known to be current.
+  void install_bond_on_current_list(std::uint32_t a, std::uint32_t b) {
+    if (a == b || a >= particles_.size() || b >= particles_.size())
+      throw InputError("install_bond: particles " + std::to_string(a) + " and " + std::to_string(b) +
+                       " are not two particles of the simulation");
+    if (a > b) std::swap(a, b);
+    const std::uint32_t group = groups_.group(particles_.phase[a], particles_.phase[b]);
+    const core::LawChoice choice = groups_.groups()[group].bonded;
+    if (!choice.valid())
+      throw InputError("contact group " + groups_.groups()[group].name + " has no bonded law: cannot bond particles " +
+                       std::to_string(a) + " and " + std::to_string(b));
+    const std::uint32_t slot = neighbors_.find(a, b);
+    if (slot != neighbor::kNoSlot && pair_contact_[slot] != kNoContact) remove_encoded(pair_contact_[slot]);
+    else if (slot == neighbor::kNoSlot) remove_pair_without_slot(a, b);
+    const contact::ContactGeometry g = geometry(a, b, 0.0);
+    dispatch_law(choice.law, [&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      if constexpr (L::bonded) {
+        typename L::State s;
+        L::initialize(groups_.template params<I>()[choice.params], g, s);
+        const std::size_t c = std::get<I>(contacts_).add(a, b, group, choice.params, slot, s);
+        if (slot != neighbor::kNoSlot) pair_contact_[slot] = encode(I, c);
+      } else {
+        throw InputError("the bonded law of group " + groups_.groups()[group].name + " is not a bonded law");
+      }
+    });
+  }
+
   static constexpr std::uint32_t kNoContact = std::numeric_limits<std::uint32_t>::max();
   static constexpr std::uint32_t encode(std::size_t law, std::size_t c) {
     return static_cast<std::uint32_t>(law << 28 | c);

@@ -72,3 +72,44 @@ TEST_CASE("a bonded pair pulled apart breaks at sigma_c A, logs one tension crac
   CHECK(e.boundary_work == sfrcdem::testing::approx(e.broken).epsilon(1e-6));
   CHECK(std::abs(e.residual()) < 1e-9 * e.boundary_work);
 }
+
+TEST_CASE("bonds installed in bulk, one by one, or by gap give the same simulation bit for bit") {
+  // A jittered cubic lattice of touching balls under a shear velocity field: all three ways of
+  // installing the same bonds must leave identical states, so the bulk path skips no check.
+  const double r = 1e-3;
+  auto make = [&] {
+    core::ParticleStore store;
+    std::uint64_t h = 12345;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j)
+        for (int k = 0; k < 6; ++k) {
+          h = h * 6364136223846793005ull + 1442695040888963407ull;
+          const double jitter = 1e-5 * static_cast<double>(h >> 40) / static_cast<double>(1ull << 24);
+          store.add_ball(ball({2 * r * i + jitter, 2 * r * j, 2 * r * k}, r, 2500.0, Vec3(0.01 * k, 0, 0)));
+        }
+    contact::LinearParallelBondParams bond = reference_bond();
+    bond.normal_stiffness = 1e6;
+    bond.shear_stiffness = 5e5;
+    return Simulation<Laws, integrator::VelocityVerlet>(std::move(store), bonded_table(bond), {});
+  };
+  auto by_gap = make();
+  const std::size_t installed = by_gap.install_bonds(2e-5);
+  CHECK(installed > 400);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  const auto& cl = by_gap.contacts<LinearParallelBond>();
+  for (std::size_t c = 0; c < cl.size(); ++c) pairs.emplace_back(cl.i[c], cl.j[c]);
+  REQUIRE(pairs.size() == installed);
+  auto bulk = make();
+  bulk.install_bonds(pairs);
+  auto single = make();
+  for (const auto& [a, b] : pairs) single.install_bond(a, b);
+  for (int s = 0; s < 200; ++s) by_gap.step(1e-7), bulk.step(1e-7), single.step(1e-7);
+  CHECK(bulk.bond_count() == installed);
+  CHECK(single.bond_count() == installed);
+  const auto& p0 = by_gap.particles();
+  for (std::size_t i = 0; i < p0.size(); ++i) {
+    CHECK(bulk.particles().x[i] == p0.x[i]);
+    CHECK(single.particles().x[i] == p0.x[i]);
+    CHECK(bulk.particles().fz[i] == p0.fz[i]);
+  }
+}

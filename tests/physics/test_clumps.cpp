@@ -3,6 +3,8 @@
 
 #include "support/approx.hpp"
 
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "support/scenes.hpp"
@@ -110,4 +112,41 @@ TEST_CASE("a clump dropped on a floor comes to rest carrying its weight") {
   // No pebble sinks below the floor by more than the static overlap scale.
   for (std::size_t i = 0; i < sim.particles().size(); ++i)
     CHECK(sim.particles().z[i] - sim.particles().radius[i] > -weight / lp.normal_stiffness);
+}
+
+TEST_CASE("the critical step of a long rigid rod does not fall with its length") {
+  // A rod of N touching balls (radius r) on a row of N fixed balls, one spring k under each
+  // pebble. Exact: vertical translation √(M/(N k)), rocking √(I_⊥/Σ k x_i²); spin about its own
+  // axis is limited by lever r only, so the estimate must stay near a single ball's √(m_b/k)
+  // whatever N (one lever N·r for all axes would make it ~1/N).
+  const double r = 0.5e-3, k = 1e6, density = 7800.0;
+  const double m_ball = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  for (int n : {3, 10, 30}) {
+    std::vector<core::Pebble> pebbles;
+    for (int i = 0; i < n; ++i) pebbles.push_back({Vec3(2 * r * (i - 0.5 * (n - 1)), 0, 0), r});
+    const core::ClumpTemplate t = core::make_clump_template(pebbles, density);
+    core::ParticleStore store;
+    store.add_clump(t, Vec3(0, 0, 2 * r), Quat::Identity(), 0);
+    for (int i = 0; i < n; ++i) {
+      // Radius 0.9 r (fixed balls apart from each other), overlapping the pebble above by 1e-3 r.
+      const std::size_t b = store.add_ball(ball({2 * r * (i - 0.5 * (n - 1)), 0, 0.101 * r}, 0.9 * r, density));
+      store.set_fixed(b, true);
+    }
+    contact::LinearParams lp;
+    lp.normal_stiffness = k;
+    lp.shear_stiffness = k / 1.5;
+    Simulation<LinearOnly, integrator::VelocityVerlet> sim(std::move(store), linear_table(lp), {});
+    sim.step(1e-12);  // detect the contacts
+    REQUIRE(sim.contact_count() == static_cast<std::size_t>(n));
+    const core::RigidBody& body = sim.particles().clumps.body[0];
+    double sum_kx2 = 0.0;
+    for (int i = 0; i < n; ++i) sum_kx2 += k * std::pow(2 * r * (i - 0.5 * (n - 1)), 2);
+    const double translation = std::sqrt(body.mass / (n * k));
+    const double rocking = std::sqrt(body.principal_inertia.maxCoeff() / sum_kx2);
+    const double estimate = sim.critical_time_step().critical;
+    CAPTURE(n);
+    CHECK(estimate <= translation);
+    CHECK(estimate <= rocking);
+    CHECK(estimate >= 0.4 * std::sqrt(m_ball / k));
+  }
 }

@@ -64,7 +64,7 @@ TEST_CASE("a rigid fibre becomes a flexible cluster in place (straight and hooke
   }
 }
 
-TEST_CASE("a flexible fibre bends under a transverse tip load; the rigid one does not") {
+TEST_CASE("a flexible fibre bends under a transverse tip load, the rigid one does not") {
   specimen::FiberGeometry g;
   g.ball_count = 11;
   const core::ClumpTemplate t = specimen::fiber_clump_template(g, 7800.0);

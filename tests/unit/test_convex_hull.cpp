@@ -192,7 +192,7 @@ TEST_CASE("convex hull: bad inputs throw InputError naming the problem") {
   CHECK(message([&] { ConvexHull h(line, bad); }).find("relative_tolerance") != std::string::npos);
 }
 
-TEST_CASE("convex hull: speed") {
+TEST_CASE("convex hull: large point sets (1e5 in a ball, 1e4 on a sphere)") {
   for (int n : {1000, 10000, 100000}) {
     const std::vector<Vec3> ball = random_points(5, n, 2);
     const std::vector<Vec3> sphere = random_points(6, n / 10, 1);

@@ -41,12 +41,9 @@
 //      aggregate–aggregate stay unbonded (linear). The laws come from the group table given to
 //      make_simulation (io::study_group_table()).
 //
-// Time step of the DEM runs. The engine's estimate (Simulation::critical_time_step) compares the
-// smallest principal moment of a clump with the stiffness times the *largest* lever arm, which
-// for a fibre of N balls is ~N² too small (its small moment is about its own axis, where the
-// lever is r). The runs here therefore estimate per principal axis, lever ⊥ that axis, and switch
-// the engine's own check off (SimulationOptions::check_time_step = false); dt = safety·estimate,
-// recomputed every check_interval steps.
+// Time step of the DEM runs: safety × the engine's estimate (Simulation::critical_time_step, per
+// principal axis for clumps), recomputed every check_interval steps; the engine's own check is off
+// because the first step runs on dt0, before any contact exists to estimate from.
 //
 // Every random choice comes from derive_seed(spec.seed, stream) (specimen.hpp, SeedStream), and
 // every loop runs in a fixed order, so the same spec gives the same specimen bit for bit.
@@ -874,54 +871,6 @@ decltype(auto) with_walls(const Domain& d, const contact::LinearParams& p, F&& f
            PlaneWall(boundary::Plane{Vec3(0, 0, s.z()), -Vec3::UnitZ()}, p, "z1"));
 }
 
-/// Stable time step of a run with linear contacts and W walls (header comment: per principal
-/// axis for clumps).
-template <std::size_t W, class Sim>
-double critical_time_step_walls(Sim& sim) {
-  const core::ParticleStore& p = sim.particles();
-  const std::size_t n = p.size();
-  std::vector<double> kt(n, 0.0), kr(n, 0.0), ks(n, 0.0);
-  const auto& cl = sim.template contacts<contact::Linear>();
-  for (std::size_t c = 0; c < cl.size(); ++c) {
-    const contact::ContactStiffness s = contact::Linear::stiffness(sim.template params_of<contact::Linear>(c), cl.state[c]);
-    kt[cl.i[c]] += s.translational, kt[cl.j[c]] += s.translational;
-    ks[cl.i[c]] += s.shear, ks[cl.j[c]] += s.shear;
-  }
-  for (std::size_t i = 0; i < n; ++i) kr[i] = ks[i] * p.radius[i] * p.radius[i];
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
-    (sim.template boundary<I>().add_stiffness(p, kt, kr), ...);
-  }(std::make_index_sequence<W>{});
-  double dt = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (p.fixed[i] != core::kFree) continue;
-    if (kt[i] > 0) dt = std::min(dt, std::sqrt(p.inertial_mass(i) / kt[i]));
-    if (kr[i] > 0) dt = std::min(dt, std::sqrt(p.density_scale[i] * p.inertia[i] / kr[i]));
-  }
-  const core::ClumpStore& c = p.clumps;
-  for (std::size_t b = 0; b < c.size(); ++b) {
-    const core::RigidBody& rb = c.body[b];
-    const Mat3 axes = rb.orientation.toRotationMatrix();
-    double k_t = 0.0;
-    Vec3 k_r = Vec3::Zero();
-    for (std::uint32_t k = 0; k < c.pebble_count[b]; ++k) {
-      const std::size_t i = c.first_pebble[b] + k;
-      if (kt[i] <= 0) continue;
-      k_t += kt[i];
-      const Vec3 d = p.position(i) - rb.position;
-      for (int a = 0; a < 3; ++a) {
-        // A force on the pebble surface has a lever about axis a of at most its centre's
-        // distance from the axis plus its radius.
-        const double lever = axes.col(a).cross(d).norm() + p.radius[i];
-        k_r[a] += (kt[i] + ks[i]) * lever * lever;
-      }
-    }
-    if (k_t > 0) dt = std::min(dt, std::sqrt(rb.mass / k_t));
-    for (int a = 0; a < 3; ++a)
-      if (k_r[a] > 0) dt = std::min(dt, std::sqrt(rb.principal_inertia[a] / k_r[a]));
-  }
-  return dt;
-}
-
 struct ForceBalance {
   double ratio = 0.0;        ///< mean |ΣF| over free bodies / mean |F| over contacts
   double mean_stress = 0.0;  ///< [Pa], compression positive
@@ -986,10 +935,9 @@ DemOutcome run_dem(core::ParticleStore store, const Domain& domain, const Equili
   double r_min = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < store.size(); ++i) r_min = std::min(r_min, store.radius[i]);
   return with_walls(domain, lp, [&](auto... walls) {
-    constexpr std::size_t W = sizeof...(walls);
     using Sim = Simulation<ContactLaws<contact::Linear>, integrator::CentralDifference, decltype(walls)...>;
     Sim sim(std::move(store), table, integrator::CentralDifference{e.local_damping}, std::move(walls)...);
-    sim.options().check_time_step = false;  // own per-axis estimate (header comment)
+    sim.options().check_time_step = false;  // the random start overlaps: dt0 is set above (header comment)
     sim.options().skin = 0.25 * r_min;
     DemOutcome out;
     double dt = dt0;
@@ -997,7 +945,7 @@ DemOutcome run_dem(core::ParticleStore store, const Domain& domain, const Equili
     sim.step(dt);
     ++out.steps;
     for (;;) {
-      const double crit = critical_time_step_walls<W>(sim);
+      const double crit = sim.critical_time_step().critical;
       if (std::isfinite(crit)) dt = e.time_step_safety * crit;
       out.dt = dt;
       out.balance = force_balance(sim, domain.volume());

@@ -159,7 +159,7 @@ inline std::vector<std::pair<std::uint32_t, std::uint32_t>> fiber_links(std::siz
 template <class Sim>
 std::pair<std::size_t, std::size_t> make_flexible_cluster(Sim& sim, std::size_t clump, double density) {
   const auto range = sim.dissolve_clump(clump, density);
-  for (const auto& [a, b] : fiber_links(range.first, range.second)) sim.install_bond(a, b);
+  sim.install_bonds(fiber_links(range.first, range.second));
   return range;
 }
 

@@ -150,7 +150,10 @@ SpecimenSimulation<Integ, Boundaries...> make_simulation(const Specimen& s, Spec
   for (const BondPair& b : s.bonds)
     widest = std::max(widest, (p.position(b.a) - p.position(b.b)).norm() - p.radius[b.a] - p.radius[b.b]);
   sim.options().skin = std::max({sim.options().skin, 1.1 * widest, 0.1 * r_min});
-  for (const BondPair& b : s.bonds) sim.install_bond(b.a, b.b);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  pairs.reserve(s.bonds.size());
+  for (const BondPair& b : s.bonds) pairs.emplace_back(b.a, b.b);
+  sim.install_bonds(pairs);
   return sim;
 }
 

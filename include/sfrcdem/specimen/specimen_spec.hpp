@@ -132,7 +132,7 @@ struct FiberSpec {
   FiberVolumeBasis volume_basis = FiberVolumeBasis::balls;
   /// The default places the study's long fibres first (they could not be placed afterwards);
   /// after_aggregates is the study's own order, for short fibres.
-  FiberPlacement placement = FiberPlacement::before_aggregates;
+  FiberPlacement placement = FiberPlacement::after_aggregates;
   /// Largest overlap [fraction of r_f] a new fibre may have with aggregates or other fibres when
   /// placed (step 2); the settling run (step 3) pushes these apart.
   double initial_overlap_ratio = 0.25;
