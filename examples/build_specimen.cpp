@@ -23,6 +23,8 @@
 #include <sfrcdem/specimen/builder.hpp>
 #include <sfrcdem/version.hpp>
 
+#include "example_cli.hpp"
+
 using namespace sfrcdem;
 using io::Json;
 
@@ -61,55 +63,11 @@ const char* kDefaultConfig = R"({
   }
 })";
 
-struct Options {
-  std::string config_path, out_dir = "out/build_specimen";
-  int threads = 1;
-  bool quiet = false, print_default = false;
-};
-
-Options parse_arguments(int argc, char** argv) {
-  Options o;
-  for (int a = 1; a < argc; ++a) {
-    const std::string arg = argv[a];
-    auto value = [&]() -> std::string {
-      if (a + 1 >= argc) throw InputError(arg + " needs a value");
-      return argv[++a];
-    };
-    if (arg == "--out") o.out_dir = value();
-    else if (arg == "--threads") o.threads = std::stoi(value());
-    else if (arg == "--quiet") o.quiet = true;
-    else if (arg == "--print-default-config") o.print_default = true;
-    else if (!arg.empty() && arg[0] == '-') throw InputError("unknown option " + arg);
-    else o.config_path = arg;
-  }
-  if (o.threads < 1) throw InputError("--threads must be >= 1");
-  return o;
-}
-
-/// The embedded default with the user's config merged over it (RFC 7386; the domain object is
-/// replaced as a whole); the spec reader then rejects unknown keys at every level, so a typo in
-/// the config is an error, not a default.
-Json read_config(const std::string& path) {
-  Json config = Json::parse(kDefaultConfig);
-  if (path.empty()) return config;
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot open config " + path);
-  Json user;
-  try {
-    user = Json::parse(in);
-  } catch (const Json::parse_error& e) {
-    throw InputError("config " + path + " is not valid JSON: " + e.what());
-  }
-  if (!user.is_object()) throw InputError("config " + path + " must be a JSON object");
-  config.merge_patch(user);
-  // The mould's keys depend on its shape (diameter and height, or size): a config's domain
-  // replaces the default's instead of merging into it.
-  if (user.contains("domain")) config["domain"] = user["domain"];
-  return config;
-}
-
-int run(const Options& opt) {
-  const Json config = read_config(opt.config_path);
+/// The mould's keys depend on its shape (diameter and height, or size), so a config's domain
+/// replaces the default's; the spec reader then rejects unknown keys at every level, so a typo
+/// in the config is an error, not a default.
+int run(const examples::Options& opt) {
+  const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"domain"});
   const specimen::SpecimenSpec spec = specimen::spec_from_json(config);
   specimen::BuildOptions build;
   build.progress = !opt.quiet;
@@ -134,15 +92,5 @@ int run(const Options& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    const Options opt = parse_arguments(argc, argv);
-    if (opt.print_default) {
-      std::cout << Json::parse(kDefaultConfig).dump(2) << "\n";
-      return 0;
-    }
-    return run(opt);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "build_specimen: %s\n", e.what());
-    return 1;
-  }
+  return examples::run_example("build_specimen", kDefaultConfig, "out/build_specimen", argc, argv, run);
 }

@@ -16,6 +16,8 @@
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 
+#include "example_cli.hpp"
+
 using namespace sfrcdem;
 using io::Json;
 
@@ -41,51 +43,11 @@ const char* kDefaultConfig = R"({
   }
 })";
 
-struct Options {
-  std::string config_path, out_dir = "out/settle";
-  int threads = 1;
-  bool quiet = false, print_default = false;
-};
-
-Options parse_arguments(int argc, char** argv) {
-  Options o;
-  for (int a = 1; a < argc; ++a) {
-    const std::string arg = argv[a];
-    auto value = [&]() -> std::string {
-      if (a + 1 >= argc) throw InputError(arg + " needs a value");
-      return argv[++a];
-    };
-    if (arg == "--out") o.out_dir = value();
-    else if (arg == "--threads") o.threads = std::stoi(value());
-    else if (arg == "--quiet") o.quiet = true;
-    else if (arg == "--print-default-config") o.print_default = true;
-    else if (!arg.empty() && arg[0] == '-') throw InputError("unknown option " + arg);
-    else o.config_path = arg;
-  }
-  if (o.threads < 1) throw InputError("--threads must be >= 1");
-  return o;
-}
-
-Json read_config(const std::string& path) {
-  Json config = Json::parse(kDefaultConfig);
-  if (path.empty()) return config;
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot open config " + path);
-  Json user;
-  try {
-    user = Json::parse(in);
-  } catch (const Json::parse_error& e) {
-    throw InputError("config " + path + " is not valid JSON: " + e.what());
-  }
-  io::require_keys(user, "config", {"seed", "ball_count", "radius_min_m", "radius_max_m", "density_kg_m3",
-                                    "cylinder_radius_m", "local_damping", "time_step_safety", "duration_s",
-                                    "history_interval_steps", "contact"});
-  config.merge_patch(user);
-  return config;
-}
-
-int run(const Options& opt) {
-  const Json config = read_config(opt.config_path);
+int run(const examples::Options& opt) {
+  const Json config = examples::read_config(kDefaultConfig, opt.config_path);
+  io::require_keys(config, "config", {"seed", "ball_count", "radius_min_m", "radius_max_m", "density_kg_m3",
+                                      "cylinder_radius_m", "local_damping", "time_step_safety", "duration_s",
+                                      "history_interval_steps", "contact"});
   const auto seed = config.at("seed").get<std::uint64_t>();
   const double n_balls = io::number(config, "config", "ball_count");
   const double r_min = io::number(config, "config", "radius_min_m");
@@ -208,15 +170,5 @@ int run(const Options& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
-    const Options opt = parse_arguments(argc, argv);
-    if (opt.print_default) {
-      std::cout << Json::parse(kDefaultConfig).dump(2) << "\n";
-      return 0;
-    }
-    return run(opt);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "settle: %s\n", e.what());
-    return 1;
-  }
+  return examples::run_example("settle", kDefaultConfig, "out/settle", argc, argv, run);
 }

@@ -1,89 +1,85 @@
-// shpb — split-Hopkinson-pressure-bar test of a bonded DEM specimen (docs/shpb.md §8).
-// The specimen builder for SFRC (aggregates + fibres + matrix) is not available yet, so the
-// specimen is a cylinder of cement matrix (mortar): balls of radius 0.45–0.72 mm
-// (SEED-SUMMARY §1) packed by radius expansion inside a rigid cylinder with two end walls,
-// then bonded with the linear parallel bond and the matrix micro-parameters of SEED-SUMMARY
-// §2, and put between FD bars (shpb/split_hopkinson_bar.hpp).
-//
-// Packing (radius expansion, as PFC's bonded-particle model does it): radii are drawn uniformly
-// in [radius_min, radius_max] until the balls' volume is solid_fraction of the cylinder; the
-// balls start at random positions with radii scaled down to a 0.3 solid fraction and grow in
-// growth_stages equal steps, each followed by steps_per_stage steps of frictionless contacts
-// with local damping (a soft packing modulus, so the step is large); a final relaxation uses the
-// matrix contact modulus so the remaining overlaps are those of the real contacts. Bonds go on
-// every pair whose gap is ≤ bond_gap_m. The confinement is removed for the test: the lateral
-// surface is free, the platens replace the end walls.
+// shpb — split-Hopkinson-pressure-bar test of an SFRC specimen (docs/shpb.md §8).
+// The specimen is built by the specimen builder from config.specimen (a full SpecimenSpec,
+// docs/specimen.md §2: aggregates, fibres, matrix, seed) or loaded from config.specimen_file
+// (a specimen.json written by build_specimen or by an earlier run of this program), bonded with
+// the contact groups of config.groups ("study": SEED-SUMMARY Table 1–3, io/group_table_json.hpp;
+// or a group table in that JSON form over the phases [matrix, aggregate, fiber]), and put between
+// finite-difference bars (shpb/split_hopkinson_bar.hpp) along its axis (z). The lateral surface
+// is free; the platens are the only walls.
 //
 //   shpb [config.json] [--out DIR] [--threads N] [--quiet] [--print-default-config]
 // Writes DIR/results.json, DIR/gauges.csv (gauge strains), DIR/history.csv (stress, strain,
 // strain rate, forces and R on the face clock), DIR/specimen.csv (platen forces, velocities,
-// displacements, crack, bond and contact counts per DEM step).
-// The DIF uses static_strength_pa; the default 40 MPa is a placeholder: the true static
-// strength of the specimen must come from the quasi-static compression test of the same
-// specimen.
+// displacements, crack, bond and contact counts per DEM step) and, for a built specimen,
+// DIR/specimen.json + specimen.bin + specimen.vtu (the specimen as tested, reloadable with
+// "specimen_file"). The DIF uses static_strength_pa, which must come from the quasi-static
+// compression test of the same specimen; the default is a placeholder (docs/shpb.md §8.4).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <limits>
 #include <numbers>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <sfrcdem/boundary/bar_interface.hpp>
 #include <sfrcdem/io/atomic_file.hpp>
+#include <sfrcdem/io/group_table_json.hpp>
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
+#include <sfrcdem/specimen/builder.hpp>
+
+#include "example_cli.hpp"
 
 using namespace sfrcdem;
 using io::Json;
 
 namespace {
 
-// Default: a Ø20 × 10 mm mortar disc (about 2,200 balls) between Ø20 mm steel bars. With the
-// study's matrix bonds (σ̄c 250 MPa, c̄ 350 MPa) the disc carries about 400 MPa (VALIDATION §6.2
-// "red flag"), so the incident pulse is a slow ramp to 525 MPa (ε 2.5e-3): a ramp keeps the
-// strain rate of a nearly linear specimen constant, ε̇ ≈ (E_bar/E_s)·dε_I/dt ≈ 100 1/s here,
-// and R small. The 2.4 m incident bar keeps the 420 µs pulse clear of its reflection.
+// Default: a Ø20 × 10 mm SFRC1 disc (1 % straight fibres) between Ø20 mm steel bars, about
+// 4,700 particles: 25 % of 2.36–4.75 mm polyhedral aggregates (scaled to the disc: the study's
+// 37 mm specimen takes 4.75–9.5 mm), fibres of 8 balls of r = 0.4 mm (6.4 mm, aspect 8: a
+// 10 mm disc cannot hold the study's 30 mm fibres), matrix balls 0.45–0.72 mm at porosity
+// 0.50 (the jamming porosity of this small mould, docs/specimen.md §2). With the study's
+// micro-parameters the specimen is far stronger than a concrete (VALIDATION §6.2 "red flag"),
+// so the incident wave is a slow ramp: for a nearly linear specimen a ramp keeps
+// ε̇ ≈ (E_b A_b/(E_s A_s))·dε_I/dt constant, about 100 1/s here, with R small (a ramp to
+// 2.7e-3, 567 MPa in the bar, over 350 µs). The 2.4 m
+// incident bar keeps the 420 µs pulse clear of its reflection at the gauge.
 const char* kDefaultConfig = R"({
-  "seed": 1,
+  "description": "SHPB test of a small SFRC1 disc at about 100 1/s",
   "specimen": {
-    "diameter_m": 0.020,
-    "length_m": 0.010,
-    "radius_min_m": 0.00045,
-    "radius_max_m": 0.00072,
-    "density_kg_m3": 3000.0,
-    "bond_gap_m": 2.0e-5
+    "description": "SHPB disc: SFRC1, 20 mm x 10 mm",
+    "seed": 7,
+    "domain": {"shape": "cylinder", "diameter": 0.020, "height": 0.010},
+    "aggregate": {
+      "volume_fraction": 0.25,
+      "sieve_curve": [[0.00236, 0.0], [0.00335, 40.0], [0.00475, 100.0]],
+      "density": 2700.0,
+      "min_gap": 0.0001
+    },
+    "fiber": {
+      "volume_fraction": 0.01,
+      "ball_radius": 0.0004,
+      "balls_per_fiber": 8,
+      "shape": "straight",
+      "orientation": "isotropic",
+      "placement": "after_aggregates",
+      "density": 7800.0
+    },
+    "matrix": {
+      "min_radius": 0.00045,
+      "max_radius": 0.00072,
+      "target_porosity": 0.50,
+      "density": 3000.0
+    }
   },
-  "packing": {
-    "solid_fraction": 0.62,
-    "growth_stages": 20,
-    "steps_per_stage": 200,
-    "final_steps": 1500,
-    "effective_modulus": 1.0e9,
-    "local_damping": 0.7,
-    "target_stress_pa": 0.5e6
-  },
-  "matrix": {
-    "effective_modulus": 10.0e9,
-    "stiffness_ratio": 1.5,
-    "friction": 0.5,
-    "normal_damping_ratio": 0.2,
-    "shear_damping_ratio": 0.2,
-    "bond_effective_modulus": 24.0e9,
-    "bond_stiffness_ratio": 1.5,
-    "bond_tensile_strength": 250.0e6,
-    "bond_cohesion": 350.0e6,
-    "bond_friction_angle": 45.0,
-    "bond_radius_multiplier": 1.0,
-    "moment_contribution_factor": 1.0
-  },
+  "specimen_file": "",
+  "groups": "study",
   "platen_contact": {
     "effective_modulus": 10.0e9,
     "stiffness_ratio": 1.5,
@@ -106,7 +102,7 @@ const char* kDefaultConfig = R"({
   },
   "source": {
     "kind": "trapezoid",
-    "amplitude": 2.5e-3,
+    "amplitude": 2.7e-3,
     "rise_time_s": 350.0e-6,
     "plateau_time_s": 50.0e-6,
     "fall_time_s": 20.0e-6
@@ -116,59 +112,6 @@ const char* kDefaultConfig = R"({
   "static_strength_pa": 40.0e6,
   "record_stride": 1
 })";
-
-struct Options {
-  std::string config_path, out_dir = "out/shpb";
-  int threads = 1;
-  bool quiet = false, print_default = false;
-};
-
-Options parse_arguments(int argc, char** argv) {
-  Options o;
-  for (int a = 1; a < argc; ++a) {
-    const std::string arg = argv[a];
-    auto value = [&]() -> std::string {
-      if (a + 1 >= argc) throw InputError(arg + " needs a value");
-      return argv[++a];
-    };
-    if (arg == "--out") o.out_dir = value();
-    else if (arg == "--threads") {
-      const std::string v = value();
-      try {
-        std::size_t used = 0;
-        o.threads = std::stoi(v, &used);
-        if (used != v.size()) throw std::invalid_argument(v);
-      } catch (const std::exception&) {
-        throw InputError("--threads must be a whole number, got '" + v + "'");
-      }
-    } else if (arg == "--quiet") o.quiet = true;
-    else if (arg == "--print-default-config") o.print_default = true;
-    else if (!arg.empty() && arg[0] == '-') throw InputError("unknown option " + arg);
-    else if (!o.config_path.empty()) throw InputError("more than one config file given (" + arg + ")");
-    else o.config_path = arg;
-  }
-  if (o.threads < 1) throw InputError("--threads must be >= 1");
-  return o;
-}
-
-// ---- configuration ---------------------------------------------------------------------
-Json read_config(const std::string& path) {
-  Json config = Json::parse(kDefaultConfig);
-  if (path.empty()) return config;
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot open config " + path);
-  Json user;
-  try {
-    user = Json::parse(in);
-  } catch (const Json::parse_error& e) {
-    throw InputError("config " + path + " is not valid JSON: " + e.what());
-  }
-  if (!user.is_object()) throw InputError("config " + path + " must be a JSON object");
-  config.merge_patch(user);
-  // A source of another kind has other keys: take the user's source whole, not merged.
-  if (user.contains("source")) config["source"] = user["source"];
-  return config;
-}
 
 double positive(const Json& j, const std::string& path, const std::string& key) {
   const double v = io::number(j, path, key);
@@ -186,12 +129,6 @@ const Json& object(const Json& j, const std::string& path, const std::string& ke
   if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
   return *it;
 }
-
-struct SpecimenConfig {
-  double diameter, length, r_min, r_max, density, bond_gap;
-  double solid_fraction, packing_modulus, packing_modulus_final = 0.0, local_damping, target_stress;
-  int growth_stages, steps_per_stage, final_steps;
-};
 
 struct BarConfig {
   shpb::BarParams bar;
@@ -278,113 +215,60 @@ shpb::IncidentSource read_source(const Json& j, const std::string& path, const s
   return s;
 }
 
-// ---- packing ---------------------------------------------------------------------------
-using PackWall = boundary::PlaneWall<contact::Linear>;
-using PackSide = boundary::CylinderWall<contact::Linear>;
-using PackSim = Simulation<ContactLaws<contact::Linear>, integrator::CentralDifference, PackWall, PackWall, PackSide>;
-
-double uniform01(std::mt19937_64& rng) { return std::ldexp(static_cast<double>(rng() >> 11), -53); }
-
-struct Packing {
-  std::vector<Vec3> position;
-  std::vector<double> radius;
-  double wall_pressure = 0.0;  ///< mean normal stress on the vessel after relaxation [Pa]
+// ---- the specimen ------------------------------------------------------------------------
+/// The built or loaded specimen, and whether it was built here (then it is saved with the outputs).
+struct SpecimenSource {
+  specimen::Specimen specimen;
+  bool built = false;
   double seconds = 0.0;
 };
 
-/// `steps` damped steps of frictionless contacts of modulus `modulus` inside the vessel, radii
-/// `scale` × the drawn ones; returns the mean compressive stress on the two end walls [Pa].
-double relax(Packing& pk, const SpecimenConfig& c, double scale, double modulus, int steps) {
-  const double radius = 0.5 * c.diameter, height = c.length;
-  core::ParticleStore store;
-  store.reserve(pk.radius.size());
-  for (std::size_t i = 0; i < pk.radius.size(); ++i) {
-    core::BallSpec b;
-    b.position = pk.position[i];
-    b.radius = scale * pk.radius[i];
-    b.density = c.density;
-    store.add_ball(b);
+SpecimenSource make_specimen(const Json& config, bool progress) {
+  const auto start = std::chrono::steady_clock::now();
+  SpecimenSource out;
+  const Json& file = config.at("specimen_file");
+  if (!file.is_string()) throw InputError("config.specimen_file must be a path (a string; \"\" to build the specimen)");
+  if (!file.get<std::string>().empty()) {
+    out.specimen = specimen::load_specimen(file.get<std::string>());
+  } else {
+    const specimen::SpecimenSpec spec = specimen::spec_from_json(object(config, "config", "specimen"));
+    specimen::BuildOptions build;
+    build.progress = progress;
+    out.specimen = specimen::build_specimen(spec, build);
+    out.built = true;
   }
-  contact::LinearParams lp;
-  lp.effective_modulus = modulus;
-  lp.stiffness_ratio = 1.5;
-  core::GroupTable<contact::Linear> groups({"matrix"});
-  groups.set_unbonded<contact::Linear>(0, 0, lp);
-  PackSim sim(std::move(store), std::move(groups), integrator::CentralDifference{c.local_damping},
-              PackWall(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, lp, "bottom"),
-              PackWall(boundary::Plane{Vec3(0, 0, height), -Vec3::UnitZ()}, lp, "top"),
-              PackSide(boundary::CylinderInside{Vec3::Zero(), Vec3::UnitZ(), radius}, lp, "side"));
-  // The step below bounds the stiffest contact; overlaps of the random start are large, so the
-  // engine's contact-based check (which would throw on them) is not the right guard here.
-  sim.options().check_time_step = false;
-  // Stiffest contact: the largest ball on a wall, k = π r E* (deformability, L = r), on the
-  // smallest ball's mass; the safety 0.2 covers several contacts per ball.
-  double r_lo = std::numeric_limits<double>::infinity(), r_hi = 0.0;
-  for (double r : pk.radius) r_lo = std::min(r_lo, scale * r), r_hi = std::max(r_hi, scale * r);
-  const double m_min = c.density * 4.0 / 3.0 * std::numbers::pi * std::pow(r_lo, 3);
-  const double dt = 0.2 * std::sqrt(m_min / (std::numbers::pi * r_hi * modulus));
-  for (int s = 0; s < steps; ++s) sim.step(dt);
-  const auto& p = sim.particles();
-  for (std::size_t i = 0; i < pk.radius.size(); ++i) pk.position[i] = p.position(i);
-  const double area = std::numbers::pi * radius * radius;
-  return 0.5 * (sim.boundary<0>().normal_stress(area) + sim.boundary<1>().normal_stress(area));
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
 }
 
-Packing pack(const SpecimenConfig& c, std::uint64_t seed, bool progress) {
-  const auto start = std::chrono::steady_clock::now();
-  std::mt19937_64 rng(seed);
-  const double radius = 0.5 * c.diameter, height = c.length;
-  const double target = c.solid_fraction * std::numbers::pi * radius * radius * height;
-  Packing pk;
-  double volume = 0.0;
-  while (volume < target) {
-    const double r = c.r_min + (c.r_max - c.r_min) * uniform01(rng);
-    pk.radius.push_back(r);
-    volume += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+specimen::SpecimenGroups read_groups(const Json& j) {
+  if (j.is_string()) {
+    if (j.get<std::string>() != "study")
+      throw InputError("config.groups must be \"study\" or a group table object, got \"" + j.get<std::string>() + "\"");
+    return io::study_group_table();
   }
-  // Random start at a 0.3 solid fraction (radii scaled by f0), then growth to 1.
-  const double f0 = std::cbrt(0.3 / c.solid_fraction);
-  for (double r : pk.radius) {
-    const double rs = f0 * r;
-    require(radius > 2 * rs && height > 2 * rs, "config.specimen.diameter_m", "> 2 radius_max_m (and length_m too)",
-            c.diameter);
-    const double rho = (radius - rs) * std::sqrt(uniform01(rng)), phi = 2.0 * std::numbers::pi * uniform01(rng);
-    pk.position.emplace_back(rho * std::cos(phi), rho * std::sin(phi), rs + (height - 2 * rs) * uniform01(rng));
-  }
-  for (int s = 0; s <= c.growth_stages; ++s) {
-    const double scale = f0 + (1.0 - f0) * s / c.growth_stages;
-    relax(pk, c, scale, c.packing_modulus, c.steps_per_stage);
-    if (progress && (s % 5 == 0 || s == c.growth_stages))
-      std::fprintf(stderr, "shpb: packing %zu balls, stage %d/%d (radius scale %.3f)\n", pk.radius.size(), s,
-                   c.growth_stages, scale);
-  }
-  pk.wall_pressure = relax(pk, c, 1.0, c.packing_modulus_final, c.final_steps);
-  // Locked-in stress (PC2004's "install isotropic stress" step, here a reduction): shrink all
-  // radii by α and relax, until the end walls carry at most target_stress. For a fixed contact
-  // network σ ≈ Z φ E* δ/(8 r) ≈ 0.9 E* α (Z ≈ 6, φ ≈ 0.6), so α = (p − p_target/2)/E*; contacts
-  // open as the radii shrink, so each pass removes less than that and the stress falls
-  // geometrically onto the target from above instead of overshooting into a looser packing
-  // (a pass of twice that α ended at a tenth of the target and 8 % fewer bonds). Bonds
-  // installed on a stressed packing keep that stress, and releasing the vessel would crack them
-  // before any loading.
-  double scale = 1.0;
-  for (int k = 0; k < 20 && pk.wall_pressure > c.target_stress; ++k) {
-    scale *= 1.0 - (pk.wall_pressure - 0.5 * c.target_stress) / c.packing_modulus_final;
-    pk.wall_pressure = relax(pk, c, scale, c.packing_modulus_final, std::max(1, c.final_steps / 3));
-    if (progress)
-      std::fprintf(stderr, "shpb: locked-in stress reduction %d: radius scale %.5f, end-wall stress %.3g Pa\n", k + 1,
-                   scale, pk.wall_pressure);
-  }
-  for (double& r : pk.radius) r *= scale;
-  pk.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return pk;
+  if (!j.is_object()) throw InputError("config.groups must be \"study\" or a group table object");
+  return io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(j);
+}
+
+/// The nominal section of the specimen across its axis (z) [m²].
+double specimen_area(const specimen::SpecimenSpec& spec) {
+  const specimen::DomainSpec& d = spec.domain;
+  return d.shape == specimen::DomainShape::cylinder ? 0.25 * std::numbers::pi * d.diameter * d.diameter
+                                                    : d.size.x() * d.size.y();
 }
 
 // ---- the test ----------------------------------------------------------------------------
 using Platen = boundary::BarInterface<contact::Linear>;
-using Laws = ContactLaws<contact::Linear, contact::LinearParallelBond>;
-using Specimen = Simulation<Laws, integrator::VelocityVerlet, Platen, Platen>;
+using Specimen = specimen::SpecimenSimulation<integrator::VelocityVerlet, Platen, Platen>;
 using Shpb = shpb::SplitHopkinsonBar<Specimen>;
+
+/// Counts per contact group as a JSON object keyed by the group names.
+Json by_group(const Specimen& sim, const std::vector<std::size_t>& counts) {
+  Json j = Json::object();
+  for (std::size_t g = 0; g < counts.size(); ++g) j[sim.groups().groups()[g].name] = counts[g];
+  return j;
+}
 
 Json summary_json(const shpb::SpecimenSummary& s) {
   return {{"peak_stress_pa", s.peak_stress},           {"time_at_peak_s", s.time_at_peak},
@@ -407,44 +291,15 @@ double interpolate(const std::vector<shpb::SpecimenSample>& s, double t, double 
   return s[lo].*field + w * (s[hi].*field - s[lo].*field);
 }
 
-int run(const Options& opt) {
+int run(const examples::Options& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
-  const Json config = read_config(opt.config_path);
+  // A specimen spec, a pulse and a group table are replaced whole (their keys depend on a choice
+  // inside them); absent spec keys take the builder's defaults.
+  const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "source", "groups"});
   io::require_keys(config, "config",
-                   {"seed", "specimen", "packing", "matrix", "platen_contact", "incident_bar", "transmitted_bar",
+                   {"description", "specimen", "specimen_file", "groups", "platen_contact", "incident_bar", "transmitted_bar",
                     "source", "time_step_safety", "specimen_duration_s", "static_strength_pa", "record_stride"});
-  if (!config.at("seed").is_number_unsigned()) throw InputError("config.seed must be a whole number >= 0");
-  const auto seed = config.at("seed").get<std::uint64_t>();
-
-  const Json& js = object(config, "config", "specimen");
-  io::require_keys(js, "config.specimen", {"diameter_m", "length_m", "radius_min_m", "radius_max_m", "density_kg_m3",
-                                           "bond_gap_m"});
-  const Json& jp = object(config, "config", "packing");
-  io::require_keys(jp, "config.packing", {"solid_fraction", "growth_stages", "steps_per_stage", "final_steps",
-                                          "effective_modulus", "local_damping", "target_stress_pa"});
-  SpecimenConfig sc;
-  sc.diameter = positive(js, "config.specimen", "diameter_m");
-  sc.length = positive(js, "config.specimen", "length_m");
-  sc.r_min = positive(js, "config.specimen", "radius_min_m");
-  sc.r_max = positive(js, "config.specimen", "radius_max_m");
-  require(sc.r_max >= sc.r_min, "config.specimen.radius_max_m", ">= radius_min_m", sc.r_max);
-  sc.density = positive(js, "config.specimen", "density_kg_m3");
-  sc.bond_gap = io::number(js, "config.specimen", "bond_gap_m");
-  require_non_negative("config.specimen.bond_gap_m", sc.bond_gap);
-  sc.solid_fraction = positive(jp, "config.packing", "solid_fraction");
-  require(sc.solid_fraction > 0.3 && sc.solid_fraction < 0.7, "config.packing.solid_fraction", "in (0.3, 0.7)",
-          sc.solid_fraction);
-  sc.growth_stages = whole(jp, "config.packing", "growth_stages", 1);
-  sc.steps_per_stage = whole(jp, "config.packing", "steps_per_stage", 1);
-  sc.final_steps = whole(jp, "config.packing", "final_steps", 0);
-  sc.packing_modulus = positive(jp, "config.packing", "effective_modulus");
-  sc.local_damping = io::number(jp, "config.packing", "local_damping");
-  sc.target_stress = positive(jp, "config.packing", "target_stress_pa");
-  require(sc.local_damping >= 0 && sc.local_damping < 1, "config.packing.local_damping", "in [0, 1)", sc.local_damping);
-
-  const auto matrix = io::params_from_json<contact::LinearParallelBondParams>(object(config, "config", "matrix"),
-                                                                               "config.matrix");
-  sc.packing_modulus_final = matrix.effective_modulus > 0 ? matrix.effective_modulus : sc.packing_modulus;
+  specimen::SpecimenGroups groups = read_groups(config.at("groups"));
   const auto platen_law = io::params_from_json<contact::LinearParams>(object(config, "config", "platen_contact"),
                                                                       "config.platen_contact");
   const BarConfig ib = read_bar(object(config, "config", "incident_bar"), "config.incident_bar", false);
@@ -456,46 +311,35 @@ int run(const Options& opt) {
   sp.transmitted_gauge_position = tb.gauge;
   sp.quiet_transmitted_end = tb.quiet;
   sp.source = read_source(object(config, "config", "source"), "config.source", ib.bar);
-  sp.axis = Vec3::UnitZ();  // the packing vessel's axis
-  sp.specimen_area = std::numbers::pi * 0.25 * sc.diameter * sc.diameter;
+  sp.axis = Vec3::UnitZ();  // the mould's axis
   sp.time_step_safety = io::number(config, "config", "time_step_safety");
   sp.specimen_duration = io::number(config, "config", "specimen_duration_s");
   require_non_negative("config.specimen_duration_s", sp.specimen_duration);
   sp.static_strength = positive(config, "config", "static_strength_pa");
   sp.record_stride = whole(config, "config", "record_stride", 1);
+
+  // 1. The specimen: built (the seven steps of docs/specimen.md §1) or loaded.
+  const SpecimenSource source = make_specimen(config, !opt.quiet);
+  const specimen::Specimen& s = source.specimen;
+  sp.specimen_area = specimen_area(s.spec);
   sp.validate("config.");
-
-  // 1. Pack the matrix balls.
-  const Packing pk = pack(sc, seed, !opt.quiet);
-
-  // 2. Bond them: matrix–matrix contacts are linear parallel bonds (SEED-SUMMARY §1).
-  core::ParticleStore store;
-  store.reserve(pk.radius.size());
-  for (std::size_t i = 0; i < pk.radius.size(); ++i) {
-    core::BallSpec b;
-    b.position = pk.position[i];
-    b.radius = pk.radius[i];
-    b.density = sc.density;
-    store.add_ball(b);
+  const std::filesystem::path out(opt.out_dir);
+  if (source.built) {
+    specimen::save_specimen(s, out / "specimen.json");
+    specimen::write_vtu(s, out / "specimen.vtu");
   }
-  core::GroupTable<contact::Linear, contact::LinearParallelBond> groups({"matrix"});
-  groups.set_unbonded<contact::Linear>(0, 0, matrix);
-  groups.set_bonded<contact::LinearParallelBond>(0, 0, matrix);
-  Specimen sim(std::move(store), std::move(groups), {}, Platen(platen_law, "incident_platen"),
-               Platen(platen_law, "transmitted_platen"));
-  const std::size_t bonds = sim.install_bonds(sc.bond_gap);
-  std::vector<int> bonds_of(pk.radius.size(), 0);
-  {
-    const auto& cl = sim.contacts<contact::LinearParallelBond>();
-    for (std::size_t k = 0; k < cl.size(); ++k)
-      if (contact::LinearParallelBond::is_bonded(cl.state[k])) ++bonds_of[cl.i[k]], ++bonds_of[cl.j[k]];
-  }
-  const std::size_t unbonded = static_cast<std::size_t>(std::count(bonds_of.begin(), bonds_of.end(), 0));
-  const double coordination = 2.0 * static_cast<double>(bonds) / static_cast<double>(pk.radius.size());
+
+  // 2. Bonds and contact laws by group (Table 1), the platens as the only walls.
+  Specimen sim = specimen::make_simulation(s, std::move(groups), integrator::VelocityVerlet{},
+                                           Platen(platen_law, "incident_platen"),
+                                           Platen(platen_law, "transmitted_platen"));
+  const std::size_t bonds = sim.bond_count();
+  const std::vector<std::size_t> bonds_before = sim.bond_count_by_group();
+  const std::vector<std::size_t> contacts_before = sim.contact_count_by_group();
   if (!opt.quiet)
-    std::fprintf(stderr, "shpb: packed %zu balls in %.1f s (end-wall stress %.3g Pa); %zu bonds, coordination %.2f, "
-                 "%zu balls without a bond\n",
-                 pk.radius.size(), pk.seconds, pk.wall_pressure, bonds, coordination, unbonded);
+    std::fprintf(stderr, "shpb: specimen of %zu particles (%zu aggregates, %zu fibres) %s in %.1f s; %zu bonds\n",
+                 s.particles.size(), s.aggregates.size(), s.fibers.size(), source.built ? "built" : "loaded",
+                 source.seconds, bonds);
 
   // 3. The bars around it, and the test.
   Shpb test(sp, std::move(sim));
@@ -549,9 +393,17 @@ int run(const Options& opt) {
              << s.velocity_transmitted << ',' << s.displacement_incident << ',' << s.displacement_transmitted << ','
              << s.cracks << ',' << s.bonds << ',' << s.contacts << '\n';
 
-  std::size_t tension = 0, shear = 0;
+  std::size_t tension = 0, shear = 0, softened = 0;
   for (const auto& e : test.specimen().cracks().events())
-    (e.mode == contact::BreakMode::tension ? tension : shear) += 1;
+    (e.mode == contact::BreakMode::tension ? tension : e.mode == contact::BreakMode::shear ? shear : softened) += 1;
+  std::vector<std::size_t> cracks_by_group(test.specimen().groups().groups().size(), 0);
+  for (std::uint32_t g = 0; g < cracks_by_group.size(); ++g) cracks_by_group[g] = test.specimen().cracks().count(g);
+  // Residual-contact ratio (SEED-SUMMARY §7): contacts after the test over those before.
+  const std::vector<std::size_t> contacts_after = test.specimen().contact_count_by_group();
+  std::size_t before_total = 0, after_total = 0;
+  for (std::size_t g = 0; g < contacts_after.size(); ++g) before_total += contacts_before[g], after_total += contacts_after[g];
+  const double residual_contact_ratio =
+      before_total > 0 ? static_cast<double>(after_total) / static_cast<double>(before_total) : 0.0;
   const double wall_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const shpb::SpecimenSummary& s3 = w.three_wave;
   Json results = {
@@ -575,17 +427,28 @@ int run(const Options& opt) {
       {"two_wave", summary_json(w.two_wave)},
       {"platens", summary_json(r.platens.summary)},
       {"specimen",
-       {{"balls", pk.radius.size()},
-        {"bonds_installed", bonds},
-        {"bond_coordination_number", coordination},
-        {"balls_without_bond", unbonded},
-        {"packing_end_wall_stress_pa", pk.wall_pressure},
+       {{"source", source.built ? "built" : "loaded"},
+        {"specimen_file", config.at("specimen_file")},
+        {"particles", s.particles.size()},
+        {"aggregates", s.aggregates.size()},
+        {"fibers", s.fibers.size()},
+        {"aggregate_volume_fraction", s.report.aggregate_volume_fraction.achieved},
+        {"fiber_volume_fraction", s.report.fiber_volume_fraction.achieved},
+        {"matrix_porosity", s.report.matrix_porosity.achieved},
         {"length_m", test.specimen_length()},
         {"area_m2", test.specimen_area()},
+        {"bonds_installed", bonds},
+        {"bonds_intact_at_end", test.specimen().bond_count()},
         {"cracks", test.specimen().cracks().size()},
         {"cracks_tension", tension},
         {"cracks_shear", shear},
-        {"bonds_intact_at_end", test.specimen().bond_count()}}},
+        {"cracks_softening_exhausted", softened},
+        {"cracks_by_group", by_group(test.specimen(), cracks_by_group)},
+        {"bonds_by_group_before", by_group(test.specimen(), bonds_before)},
+        {"bonds_by_group_after", by_group(test.specimen(), test.specimen().bond_count_by_group())},
+        {"contacts_by_group_before", by_group(test.specimen(), contacts_before)},
+        {"contacts_by_group_after", by_group(test.specimen(), contacts_after)},
+        {"residual_contact_ratio", residual_contact_ratio}}},
       {"numerics",
        {{"time_step_s", test.time_step()},
         {"courant_number", test.courant_number()},
@@ -608,18 +471,17 @@ int run(const Options& opt) {
         {"specimen_dissipated", test.specimen().energy().dissipated()},
         {"specimen_broken_bonds", test.specimen().energy().broken},
         {"residual", energy.residual()}}},
-      {"wall_time_s", {{"packing", pk.seconds}, {"shpb", test.wall_seconds()}, {"total", wall_total}}},
+      {"wall_time_s", {{"specimen", source.seconds}, {"shpb", test.wall_seconds()}, {"total", wall_total}}},
       {"warnings", r.warnings},
   };
-  const std::filesystem::path out(opt.out_dir);
   io::write_file_atomically(out / "gauges.csv", gauges.str());
   io::write_file_atomically(out / "history.csv", history.str());
   io::write_file_atomically(out / "specimen.csv", specimen.str());
   io::write_file_atomically(out / "results.json", results.dump(2) + "\n");
   if (!opt.quiet) {
-    std::printf("shpb: %zu balls, peak %.4g MPa at strain %.4g, plateau rate %.4g 1/s, max R before peak %.3f, "
+    std::printf("shpb: %zu particles, peak %.4g MPa at strain %.4g, plateau rate %.4g 1/s, max R before peak %.3f, "
                 "DIF %.3f (f_cs %.4g MPa; CEB %.3f, MC2010 %.3f, T&R %.3f), %zu cracks, %.1f s; wrote %s\n",
-                pk.radius.size(), s3.peak_stress / 1e6, s3.strain_at_peak, r.strain_rate, s3.max_equilibrium_factor,
+                s.particles.size(), s3.peak_stress / 1e6, s3.strain_at_peak, r.strain_rate, s3.max_equilibrium_factor,
                 r.dif, r.static_strength / 1e6, r.dif_ceb_fip_1990, r.dif_fib_mc2010, r.dif_tedesco_ross_1998,
                 test.specimen().cracks().size(), wall_total, opt.out_dir.c_str());
   }
@@ -628,16 +490,4 @@ int run(const Options& opt) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    const Options opt = parse_arguments(argc, argv);
-    if (opt.print_default) {
-      std::cout << Json::parse(kDefaultConfig).dump(2) << "\n";
-      return 0;
-    }
-    return run(opt);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "shpb: %s\n", e.what());
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return examples::run_example("shpb", kDefaultConfig, "out/shpb", argc, argv, run); }

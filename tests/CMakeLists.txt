@@ -32,3 +32,46 @@ add_test(NAME cmake_consumer
           -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/cmake_consumer
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake_consumer/run.cmake)
 set_tests_properties(cmake_consumer PROPERTIES LABELS unit)
+
+# The example programs end to end on small configs (label 'examples'): outputs written, results
+# in bounds, a saved specimen reloads to the same test result, bad input exits 1 naming the key.
+if(SFRCDEM_BUILD_EXAMPLES)
+  set(run_example ${CMAKE_CURRENT_SOURCE_DIR}/examples/run_example.cmake)
+  set(example_work ${CMAKE_CURRENT_BINARY_DIR}/examples_work)
+  set(shpb_small ${CMAKE_CURRENT_SOURCE_DIR}/examples/shpb_small.json)
+  add_test(NAME examples/shpb/small_sfrc_disc_end_to_end
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${shpb_small};--out;${example_work}/shpb_built;--quiet"
+            -DWORK_DIR=${example_work} -DRESULTS=${example_work}/shpb_built/results.json
+            "-DFILES=${example_work}/shpb_built/gauges.csv;${example_work}/shpb_built/history.csv;${example_work}/shpb_built/specimen.csv;${example_work}/shpb_built/specimen.json;${example_work}/shpb_built/specimen.bin;${example_work}/shpb_built/specimen.vtu"
+            "-DCHECKS=specimen.aggregates|gt|0;specimen.fibers|gt|0;specimen.source|is|built;peak_stress_pa|gt|1e6;strain_at_peak|gt|0;strain_rate_per_s|gt|50;strain_rate_per_s|lt|400;max_equilibrium_r_before_peak|lt|0.1;dif|gt|1;dif_ceb_fip_1990|gt|1;dif_fib_mc2010|gt|1;dif_tedesco_ross_1998|gt|1;specimen.cracks|gt|0;specimen.residual_contact_ratio|lt|1"
+            -P ${run_example})
+  set_tests_properties(examples/shpb/small_sfrc_disc_end_to_end PROPERTIES LABELS examples FIXTURES_SETUP shpb_built)
+  # The same test on the specimen the first run saved.
+  file(READ ${shpb_small} shpb_reload)
+  string(JSON shpb_reload SET "${shpb_reload}" specimen_file "\"${example_work}/shpb_built/specimen.json\"")
+  file(WRITE ${example_work}/shpb_reload_full.json "${shpb_reload}")
+  add_test(NAME examples/shpb/reloaded_specimen_gives_the_same_result
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb>
+            "-DARGS=${example_work}/shpb_reload_full.json;--out;${example_work}/shpb_loaded;--quiet"
+            -DWORK_DIR=${example_work} -DRESULTS=${example_work}/shpb_loaded/results.json
+            "-DCHECKS=specimen.source|is|loaded"
+            -DSAME_AS=${example_work}/shpb_built/results.json
+            "-DSAME_KEYS=peak_stress_pa;strain_at_peak;strain_rate_per_s;max_equilibrium_r_before_peak;specimen.cracks;specimen.particles"
+            -P ${run_example})
+  set_tests_properties(examples/shpb/reloaded_specimen_gives_the_same_result PROPERTIES LABELS examples
+                       FIXTURES_REQUIRED shpb_built)
+  file(WRITE ${example_work}/shpb_bad_bar.json "{\"incident_bar\": {\"length_m\": -1.0}}")
+  add_test(NAME examples/shpb/negative_bar_length_is_named
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${example_work}/shpb_bad_bar.json;--quiet"
+            -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=config.incident_bar.length_m" -P ${run_example})
+  file(WRITE ${example_work}/shpb_bad_groups.json "{\"groups\": \"studdy\"}")
+  add_test(NAME examples/shpb/unknown_group_table_is_named
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${example_work}/shpb_bad_groups.json;--quiet"
+            -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=config.groups" -P ${run_example})
+  file(WRITE ${example_work}/specimen_bad_key.json "{\"matrix\": {\"porsity\": 0.45}}")
+  add_test(NAME examples/build_specimen/unknown_key_is_named
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:build_specimen> "-DARGS=${example_work}/specimen_bad_key.json;--quiet"
+            -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=matrix.porsity" -P ${run_example})
+  set_tests_properties(examples/shpb/negative_bar_length_is_named examples/shpb/unknown_group_table_is_named
+                       examples/build_specimen/unknown_key_is_named PROPERTIES LABELS examples)
+endif()

@@ -1,0 +1,94 @@
+#pragma once
+// What every example program shares (DESIGN.md §7): the command line
+//   <name> [config.json] [--out DIR] [--threads N] [--quiet] [--print-default-config]
+// and the config: the embedded default with the user's JSON merged over it (RFC 7386), so a
+// config need only name what it changes. Objects whose keys depend on a choice inside them
+// (a mould's shape, a pulse's kind) are replaced whole instead of merged.
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <initializer_list>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+
+#include <sfrcdem/core/error.hpp>
+#include <sfrcdem/io/json_params.hpp>
+
+namespace sfrcdem::examples {
+
+struct Options {
+  std::string config_path, out_dir;
+  int threads = 1;  ///< accepted for scripts; the engine runs on one thread in this version
+  bool quiet = false, print_default = false;
+};
+
+inline Options parse_arguments(int argc, char** argv, std::string default_out_dir) {
+  Options o;
+  o.out_dir = std::move(default_out_dir);
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    auto value = [&]() -> std::string {
+      if (a + 1 >= argc) throw InputError(arg + " needs a value");
+      return argv[++a];
+    };
+    if (arg == "--out") o.out_dir = value();
+    else if (arg == "--threads") {
+      const std::string v = value();
+      try {
+        std::size_t used = 0;
+        o.threads = std::stoi(v, &used);
+        if (used != v.size()) throw std::invalid_argument(v);
+      } catch (const std::exception&) {
+        throw InputError("--threads must be a whole number, got '" + v + "'");
+      }
+    } else if (arg == "--quiet") o.quiet = true;
+    else if (arg == "--print-default-config") o.print_default = true;
+    else if (!arg.empty() && arg[0] == '-') throw InputError("unknown option " + arg);
+    else if (!o.config_path.empty()) throw InputError("more than one config file given (" + arg + ")");
+    else o.config_path = arg;
+  }
+  if (o.threads < 1) throw InputError("--threads must be >= 1");
+  return o;
+}
+
+/// The default config with the file at `path` (if any) merged over it; the top-level objects
+/// named in `replaced_whole` are taken from the user's file as they are.
+inline io::Json read_config(const char* default_config, const std::string& path,
+                            std::initializer_list<const char*> replaced_whole = {}) {
+  io::Json config = io::Json::parse(default_config);
+  if (path.empty()) return config;
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot open config " + path);
+  io::Json user;
+  try {
+    user = io::Json::parse(in);
+  } catch (const io::Json::parse_error& e) {
+    throw InputError("config " + path + " is not valid JSON: " + e.what());
+  }
+  if (!user.is_object()) throw InputError("config " + path + " must be a JSON object");
+  config.merge_patch(user);
+  for (const char* key : replaced_whole)
+    if (user.contains(key)) config[key] = user[key];
+  return config;
+}
+
+/// main() of an example: parses the arguments, prints the default config when asked, runs
+/// `run(options)`, and turns any exception into one line on stderr and exit code 1.
+template <class Run>
+int run_example(const char* name, const char* default_config, const char* default_out_dir, int argc, char** argv,
+                Run&& run) {
+  try {
+    const Options opt = parse_arguments(argc, argv, default_out_dir);
+    if (opt.print_default) {
+      std::cout << io::Json::parse(default_config).dump(2) << "\n";
+      return 0;
+    }
+    return run(opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", name, e.what());
+    return 1;
+  }
+}
+
+}  // namespace sfrcdem::examples
