@@ -1,6 +1,7 @@
 #pragma once
 // What every example program shares (DESIGN.md §7): the command line
 //   <name> [config.json] [--out DIR] [--threads N] [--quiet] [--print-default-config]
+// and, for the long runs that checkpoint, [--checkpoint-every SECONDS] [--resume]
 // and the config: the embedded default with the user's JSON merged over it (RFC 7386), so a
 // config need only name what it changes. Objects whose keys depend on a choice inside them
 // (a mould's shape, a pulse's kind) are replaced whole instead of merged.
@@ -21,9 +22,11 @@ struct Options {
   std::string config_path, out_dir;
   int threads = 1;  ///< accepted for scripts; the engine runs on one thread in this version
   bool quiet = false, print_default = false;
+  double checkpoint_interval_s = 600.0;  ///< wall seconds between checkpoints (checkpointing examples)
+  bool resume = false;                   ///< continue from DIR's checkpoint (checkpointing examples)
 };
 
-inline Options parse_arguments(int argc, char** argv, std::string default_out_dir) {
+inline Options parse_arguments(int argc, char** argv, std::string default_out_dir, bool checkpointing = false) {
   Options o;
   o.out_dir = std::move(default_out_dir);
   for (int a = 1; a < argc; ++a) {
@@ -42,7 +45,17 @@ inline Options parse_arguments(int argc, char** argv, std::string default_out_di
       } catch (const std::exception&) {
         throw InputError("--threads must be a whole number, got '" + v + "'");
       }
-    } else if (arg == "--quiet") o.quiet = true;
+    } else if (checkpointing && arg == "--checkpoint-every") {
+      const std::string v = value();
+      try {
+        std::size_t used = 0;
+        o.checkpoint_interval_s = std::stod(v, &used);
+        if (used != v.size() || !(o.checkpoint_interval_s > 0)) throw std::invalid_argument(v);
+      } catch (const std::exception&) {
+        throw InputError("--checkpoint-every must be a number of seconds > 0, got '" + v + "'");
+      }
+    } else if (checkpointing && arg == "--resume") o.resume = true;
+    else if (arg == "--quiet") o.quiet = true;
     else if (arg == "--print-default-config") o.print_default = true;
     else if (!arg.empty() && arg[0] == '-') throw InputError("unknown option " + arg);
     else if (!o.config_path.empty()) throw InputError("more than one config file given (" + arg + ")");
@@ -77,9 +90,9 @@ inline io::Json read_config(const char* default_config, const std::string& path,
 /// `run(options)`, and turns any exception into one line on stderr and exit code 1.
 template <class Run>
 int run_example(const char* name, const char* default_config, const char* default_out_dir, int argc, char** argv,
-                Run&& run) {
+                Run&& run, bool checkpointing = false) {
   try {
-    const Options opt = parse_arguments(argc, argv, default_out_dir);
+    const Options opt = parse_arguments(argc, argv, default_out_dir, checkpointing);
     if (opt.print_default) {
       std::cout << io::Json::parse(default_config).dump(2) << "\n";
       return 0;

@@ -8,6 +8,10 @@
 // is free; the platens are the only walls.
 //
 //   shpb [config.json] [--out DIR] [--threads N] [--quiet] [--print-default-config]
+//        [--checkpoint-every SECONDS] [--resume]
+// A long run checkpoints to DIR/checkpoint.bin every SECONDS of wall time (default 600);
+// --resume continues it from there with the specimen the first run saved (DIR/specimen.json,
+// or config.specimen_file) and the same config: the result is the uninterrupted one, bit for bit.
 // Writes DIR/results.json, DIR/gauges.csv (gauge strains), DIR/history.csv (stress, strain,
 // strain rate, forces and R on the face clock), DIR/specimen.csv (platen forces, velocities,
 // displacements, crack, bond and contact counts per DEM step) and, for a built specimen,
@@ -318,12 +322,21 @@ int run(const examples::Options& opt) {
   sp.static_strength = positive(config, "config", "static_strength_pa");
   sp.record_stride = whole(config, "config", "record_stride", 1);
 
-  // 1. The specimen: built (the seven steps of docs/specimen.md §1) or loaded.
-  const SpecimenSource source = make_specimen(config, !opt.quiet);
+  // 1. The specimen: built (the seven steps of docs/specimen.md §1) or loaded; a resumed run
+  // takes the one its first run saved.
+  const std::filesystem::path out(opt.out_dir);
+  const std::filesystem::path checkpoint = out / "checkpoint.bin";
+  Json specimen_config = config;
+  if (opt.resume) {
+    if (!std::filesystem::exists(checkpoint))
+      throw InputError("--resume: no checkpoint " + checkpoint.string() + " (run without --resume first)");
+    if (config.at("specimen_file").get<std::string>().empty())
+      specimen_config["specimen_file"] = (out / "specimen.json").string();
+  }
+  const SpecimenSource source = make_specimen(specimen_config, !opt.quiet);
   const specimen::Specimen& s = source.specimen;
   sp.specimen_area = specimen_area(s.spec);
   sp.validate("config.");
-  const std::filesystem::path out(opt.out_dir);
   if (source.built) {
     specimen::save_specimen(s, out / "specimen.json");
     specimen::write_vtu(s, out / "specimen.vtu");
@@ -335,7 +348,6 @@ int run(const examples::Options& opt) {
                                            Platen(platen_law, "transmitted_platen"));
   const std::size_t bonds = sim.bond_count();
   const std::vector<std::size_t> bonds_before = sim.bond_count_by_group();
-  const std::vector<std::size_t> contacts_before = sim.contact_count_by_group();
   if (!opt.quiet)
     std::fprintf(stderr, "shpb: specimen of %zu particles (%zu aggregates, %zu fibres) %s in %.1f s; %zu bonds\n",
                  s.particles.size(), s.aggregates.size(), s.fibers.size(), source.built ? "built" : "loaded",
@@ -347,9 +359,17 @@ int run(const examples::Options& opt) {
     std::fprintf(stderr, "shpb: dt %.4g s (Courant %.5f), bars %d + %d cells, pulse %.4g s, specimen window %.4g s\n",
                  test.time_step(), test.courant_number(), test.incident_bar().cell_count(),
                  test.transmitted_bar().cell_count(), test.pulse_duration(), test.specimen_duration());
+  if (opt.resume) {
+    test.load_checkpoint(checkpoint);
+    if (!opt.quiet)
+      std::fprintf(stderr, "shpb: resumed from %s at DEM step %llu\n", checkpoint.string().c_str(),
+                   static_cast<unsigned long long>(test.dem_steps()));
+  }
   shpb::ShpbRunOptions ro;
   ro.progress = !opt.quiet;
   ro.print_warnings = true;
+  ro.checkpoint_path = checkpoint;
+  ro.checkpoint_interval_s = opt.checkpoint_interval_s;
   const shpb::SplitHopkinsonResult r = test.run(ro);
   const shpb::ShpbEnergy energy = test.energy();
   const auto& samples = test.samples();
@@ -398,12 +418,13 @@ int run(const examples::Options& opt) {
     (e.mode == contact::BreakMode::tension ? tension : e.mode == contact::BreakMode::shear ? shear : softened) += 1;
   std::vector<std::size_t> cracks_by_group(test.specimen().groups().groups().size(), 0);
   for (std::uint32_t g = 0; g < cracks_by_group.size(); ++g) cracks_by_group[g] = test.specimen().cracks().count(g);
-  // Residual-contact ratio (SEED-SUMMARY §7): contacts after the test over those before.
+  // Residual-contact ratio (SEED-SUMMARY §7): contacts at the end over those at the first DEM
+  // step (bonds plus the touching unbonded pairs the first step detects).
   const std::vector<std::size_t> contacts_after = test.specimen().contact_count_by_group();
-  std::size_t before_total = 0, after_total = 0;
-  for (std::size_t g = 0; g < contacts_after.size(); ++g) before_total += contacts_before[g], after_total += contacts_after[g];
   const double residual_contact_ratio =
-      before_total > 0 ? static_cast<double>(after_total) / static_cast<double>(before_total) : 0.0;
+      samples.empty() || samples.front().contacts == 0
+          ? 0.0
+          : static_cast<double>(samples.back().contacts) / static_cast<double>(samples.front().contacts);
   const double wall_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const shpb::SpecimenSummary& s3 = w.three_wave;
   Json results = {
@@ -446,8 +467,7 @@ int run(const examples::Options& opt) {
         {"cracks_by_group", by_group(test.specimen(), cracks_by_group)},
         {"bonds_by_group_before", by_group(test.specimen(), bonds_before)},
         {"bonds_by_group_after", by_group(test.specimen(), test.specimen().bond_count_by_group())},
-        {"contacts_by_group_before", by_group(test.specimen(), contacts_before)},
-        {"contacts_by_group_after", by_group(test.specimen(), contacts_after)},
+        {"contacts_by_group_at_end", by_group(test.specimen(), contacts_after)},
         {"residual_contact_ratio", residual_contact_ratio}}},
       {"numerics",
        {{"time_step_s", test.time_step()},
@@ -471,6 +491,7 @@ int run(const examples::Options& opt) {
         {"specimen_dissipated", test.specimen().energy().dissipated()},
         {"specimen_broken_bonds", test.specimen().energy().broken},
         {"residual", energy.residual()}}},
+      {"resumed", opt.resume},
       {"wall_time_s", {{"specimen", source.seconds}, {"shpb", test.wall_seconds()}, {"total", wall_total}}},
       {"warnings", r.warnings},
   };
@@ -478,6 +499,7 @@ int run(const examples::Options& opt) {
   io::write_file_atomically(out / "history.csv", history.str());
   io::write_file_atomically(out / "specimen.csv", specimen.str());
   io::write_file_atomically(out / "results.json", results.dump(2) + "\n");
+  std::filesystem::remove(checkpoint);  // the outputs are complete: nothing left to resume
   if (!opt.quiet) {
     std::printf("shpb: %zu particles, peak %.4g MPa at strain %.4g, plateau rate %.4g 1/s, max R before peak %.3f, "
                 "DIF %.3f (f_cs %.4g MPa; CEB %.3f, MC2010 %.3f, T&R %.3f), %zu cracks, %.1f s; wrote %s\n",
@@ -490,4 +512,6 @@ int run(const examples::Options& opt) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return examples::run_example("shpb", kDefaultConfig, "out/shpb", argc, argv, run); }
+int main(int argc, char** argv) {
+  return examples::run_example("shpb", kDefaultConfig, "out/shpb", argc, argv, run, /*checkpointing=*/true);
+}

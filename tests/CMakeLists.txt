@@ -68,10 +68,14 @@ if(SFRCDEM_BUILD_EXAMPLES)
   add_test(NAME examples/shpb/unknown_group_table_is_named
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${example_work}/shpb_bad_groups.json;--quiet"
             -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=config.groups" -P ${run_example})
+  add_test(NAME examples/shpb/resume_without_checkpoint_is_named
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=--resume;--out;${example_work}/shpb_none;--quiet"
+            -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=no checkpoint" -P ${run_example})
   file(WRITE ${example_work}/specimen_bad_key.json "{\"matrix\": {\"porsity\": 0.45}}")
   add_test(NAME examples/build_specimen/unknown_key_is_named
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:build_specimen> "-DARGS=${example_work}/specimen_bad_key.json;--quiet"
             -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=matrix.porsity" -P ${run_example})
   set_tests_properties(examples/shpb/negative_bar_length_is_named examples/shpb/unknown_group_table_is_named
+                       examples/shpb/resume_without_checkpoint_is_named
                        examples/build_specimen/unknown_key_is_named PROPERTIES LABELS examples)
 endif()

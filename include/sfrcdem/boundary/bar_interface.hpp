@@ -208,16 +208,40 @@ class BarInterface {
     contacts_.add_stiffness(params_, p, k_translation, k_rotation);
   }
 
-  /// A checkpoint of the Simulation alone would resume with the bars missing: refuse, loudly,
-  /// rather than let Simulation::save skip this boundary silently.
+  /// A checkpoint of the Simulation alone would resume with the bars missing, so the platen
+  /// refuses to be saved unless its owner saves the bars too (SplitHopkinsonBar::save_checkpoint
+  /// turns this on around its own save). The bar pointer is not saved: the owner attaches the
+  /// platen to the same bar end before loading.
+  void allow_checkpoint(bool allowed) { checkpoint_allowed_ = allowed; }
   template <class Writer>
-  void save(Writer&) const {
-    throw SimulationError(name_ + ": a simulation coupled to SHPB bars cannot be checkpointed (the bars are not part "
-                          "of the checkpoint)");
+  void save(Writer& w) const {
+    if (!checkpoint_allowed_)
+      throw SimulationError(name_ + ": a simulation coupled to SHPB bars cannot be checkpointed alone (the bars are "
+                            "not part of its checkpoint): use SplitHopkinsonBar::save_checkpoint");
+    w.string("bar_interface:" + name_);
+    w.value(end_), w.value(mode_), w.value(axis_), w.value(face_point_), w.value(plane_);
+    w.value(attached_), w.value(configured_), w.value(offset_), w.value(velocity_), w.value(last_step_);
+    w.value(bar_time_), w.value(bar_work_at_attach_), w.value(bar_work_), w.value(force_), w.value(work_);
+    w.value(tally_), w.value(contacts_.skin), w.value(contacts_.moved_since_build), w.value(contacts_.stiffness_sum);
+    w.value(static_cast<std::uint64_t>(contacts_.built_for));
+    w.vector(contacts_.candidates), w.vector(contacts_.states), w.vector(contacts_.active);
   }
   template <class Reader>
-  void load(Reader&) {
-    throw SimulationError(name_ + ": a simulation coupled to SHPB bars cannot be resumed from a checkpoint");
+  void load(Reader& r) {
+    if (!checkpoint_allowed_)
+      throw SimulationError(name_ + ": a simulation coupled to SHPB bars cannot be resumed alone: use "
+                            "SplitHopkinsonBar::load_checkpoint");
+    r.expect("bar_interface:" + name_);
+    r.value(end_), r.value(mode_), r.value(axis_), r.value(face_point_), r.value(plane_);
+    r.value(attached_), r.value(configured_), r.value(offset_), r.value(velocity_), r.value(last_step_);
+    r.value(bar_time_), r.value(bar_work_at_attach_), r.value(bar_work_), r.value(force_), r.value(work_);
+    r.value(tally_), r.value(contacts_.skin), r.value(contacts_.moved_since_build), r.value(contacts_.stiffness_sum);
+    std::uint64_t built = 0;
+    r.value(built);
+    contacts_.built_for = static_cast<std::size_t>(built);
+    r.vector(contacts_.candidates), r.vector(contacts_.states), r.vector(contacts_.active);
+    if (attached_ && bar_ == nullptr) r.fail(name_ + " was attached to a bar when saved: attach it before loading");
+    if (!attached_) bar_ = nullptr;
   }
 
   std::size_t bytes() const { return contacts_.bytes(); }
@@ -231,7 +255,7 @@ class BarInterface {
   Vec3 axis_ = Vec3::UnitX();
   Vec3 face_point_ = Vec3::Zero();
   Plane plane_;
-  bool attached_ = false, configured_ = false, priming_ = false;
+  bool attached_ = false, configured_ = false, priming_ = false, checkpoint_allowed_ = false;
   double offset_ = 0.0;      // u_end the platen is at [m]
   double velocity_ = 0.0;    // along axis [m/s]
   double last_step_ = 0.0;   // Δu of the last step [m]

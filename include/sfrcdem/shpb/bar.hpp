@@ -212,6 +212,42 @@ class Bar {
   double time() const { return t_; }  ///< t [s]
   std::int64_t step_count() const { return steps_; }
 
+  // ---- checkpoint ----------------------------------------------------------------------
+  /// The state that changes while the bar runs (time, u, v, forces, end states, gauge
+  /// histories). The geometry, material, gauges' positions and the ends' time functions are the
+  /// set-up's: a bar built the same way reads this back and continues bit for bit.
+  template <class Writer>
+  void save_state(Writer& w) const {
+    w.string("bar:" + name_);
+    w.value(cells_), w.value(t_), w.value(steps_), w.value(dt_), w.value(last_dt_), w.value(origin_);
+    w.vector(u_), w.vector(v_), w.vector(f_);
+    for (const EndState& e : ends_) {
+      w.value(e.kind), w.value(e.force), w.value(e.previous_force), w.value(e.blend_pending);
+      w.value(e.release_time), w.value(e.impedance), w.value(e.last_force), w.value(e.work), w.value(e.dissipated);
+    }
+    w.value(static_cast<std::uint64_t>(gauges_.size()));
+    for (const Gauge& g : gauges_) w.vector(g.history().time), w.vector(g.history().strain);
+  }
+  template <class Reader>
+  void load_state(Reader& r) {
+    r.expect("bar:" + name_);
+    int cells = 0;
+    r.value(cells);
+    if (cells != cells_) r.fail("bar " + name_ + " has " + std::to_string(cells_) + " cells, the checkpoint " + std::to_string(cells));
+    r.value(t_), r.value(steps_), r.value(dt_), r.value(last_dt_), r.value(origin_);
+    r.vector(u_), r.vector(v_), r.vector(f_);
+    if (u_.size() != static_cast<std::size_t>(cells_ + 1) || v_.size() != u_.size() || f_.size() != u_.size())
+      r.fail("bar " + name_ + ": node arrays do not match the cell count");
+    for (EndState& e : ends_) {
+      r.value(e.kind), r.value(e.force), r.value(e.previous_force), r.value(e.blend_pending);
+      r.value(e.release_time), r.value(e.impedance), r.value(e.last_force), r.value(e.work), r.value(e.dissipated);
+    }
+    std::uint64_t gauges = 0;
+    r.value(gauges);
+    if (gauges != gauges_.size()) r.fail("bar " + name_ + ": the checkpoint has another number of gauges");
+    for (Gauge& g : gauges_) r.vector(g.history().time), r.vector(g.history().strain);
+  }
+
   /// One step of time_step().
   void step() { step(dt_); }
   /// One step of dt [s] ≤ the stable step.

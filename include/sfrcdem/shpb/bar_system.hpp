@@ -104,6 +104,39 @@ class BarSystem {
     dt_ = std::nullopt;
   }
 
+  /// The running state of the whole line (bars, interfaces, rigid striker, clock) for a
+  /// checkpoint; a line set up the same way reads it back (Bar::save_state).
+  template <class Writer>
+  void save_state(Writer& w) const {
+    w.string("bar_system");
+    w.value(t_), w.value(dt_.has_value()), w.value(dt_.value_or(0.0));
+    w.value(static_cast<std::uint64_t>(bars_.size()));
+    for (const Bar& b : bars_) b.save_state(w);
+    w.value(static_cast<std::uint64_t>(interfaces_.size()));
+    for (const Interface& in : interfaces_) w.value(in.in_contact), w.value(in.force), w.value(in.loss);
+    w.value(striker_.has_value());
+    if (striker_) w.value(striker_->displacement), w.value(striker_->velocity), w.value(striker_->force);
+  }
+  template <class Reader>
+  void load_state(Reader& r) {
+    r.expect("bar_system");
+    bool has_dt = false;
+    double dt = 0.0;
+    r.value(t_), r.value(has_dt), r.value(dt);
+    dt_ = has_dt ? std::optional<double>(dt) : std::nullopt;
+    std::uint64_t n = 0;
+    r.value(n);
+    if (n != bars_.size()) r.fail("the checkpoint's bar line has another number of bars");
+    for (Bar& b : bars_) b.load_state(r);
+    r.value(n);
+    if (n != interfaces_.size()) r.fail("the checkpoint's bar line has another number of interfaces");
+    for (Interface& in : interfaces_) r.value(in.in_contact), r.value(in.force), r.value(in.loss);
+    bool striker = false;
+    r.value(striker);
+    if (striker != striker_.has_value()) r.fail("the checkpoint's bar line differs in its rigid striker");
+    if (striker_) r.value(striker_->displacement), r.value(striker_->velocity), r.value(striker_->force);
+  }
+
   int bar_count() const { return static_cast<int>(bars_.size()); }
   Bar& bar(int i) { return bars_.at(i); }
   const Bar& bar(int i) const { return bars_.at(i); }

@@ -41,9 +41,12 @@
 #include <concepts>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <tuple>
@@ -56,6 +59,8 @@
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/vec.hpp"
 #include "sfrcdem/detail/fields.hpp"
+#include "sfrcdem/io/atomic_file.hpp"
+#include "sfrcdem/io/binary.hpp"
 #include "sfrcdem/shpb/bar.hpp"
 #include "sfrcdem/shpb/bar_system.hpp"
 #include "sfrcdem/shpb/dif.hpp"
@@ -191,6 +196,10 @@ struct ShpbRunOptions {
   bool progress = false;          ///< progress lines on stderr
   double progress_interval_s = 2.0;
   bool print_warnings = true;     ///< pulse-overlap and set-up warnings on stderr before the run
+  /// Checkpoints (save_checkpoint) to this file while running, written atomically; empty = none.
+  std::filesystem::path checkpoint_path;
+  double checkpoint_interval_s = 600.0;   ///< wall seconds between checkpoints (> 0)
+  std::uint64_t checkpoint_every_dem_steps = 0;  ///< also every this many DEM steps (0 = not by steps)
 };
 
 namespace shpb_detail {
@@ -297,35 +306,40 @@ class SplitHopkinsonBar {
   std::uint64_t dem_steps() const { return sim_.step_count(); }
   const std::vector<SpecimenSample>& samples() const { return samples_; }
 
-  /// Runs the three phases (header comment); observer(*this) after every DEM step.
+  /// Runs the three phases (header comment); observer(*this) after every DEM step. After
+  /// load_checkpoint it continues from the saved step, to the same result bit for bit.
   template <class Observer>
     requires std::invocable<Observer&, const SplitHopkinsonBar&>
   SplitHopkinsonResult run(Observer&& observer, const ShpbRunOptions& opt = {}) {
-    if (ran_) throw SimulationError("SplitHopkinsonBar::run: already run (build a new one for another test)");
-    ran_ = true;
-    if (opt.print_warnings)
+    if (phase_ == Phase::done) throw SimulationError("SplitHopkinsonBar::run: already run (build a new one for another test)");
+    if (!opt.checkpoint_path.empty())
+      require(opt.checkpoint_interval_s > 0 && std::isfinite(opt.checkpoint_interval_s), "shpb.checkpoint_interval_s",
+              "> 0 and finite", opt.checkpoint_interval_s);
+    if (opt.print_warnings && bar_steps_ == 0)
       for (const std::string& w : warnings_) std::fprintf(stderr, "shpb: warning: %s\n", w.c_str());
     const auto wall_start = std::chrono::steady_clock::now();
-    auto last_print = wall_start;
+    auto last_print = wall_start, last_checkpoint = wall_start;
+    // Rate and ETA from the phase in progress (bars alone run far faster than with the DEM).
+    double t_ref = bars_->time();
+    auto wall_ref = wall_start;
     const double dt = dt_;
     const Bar& inc = bars_->bar(incident_);
-    double bars_end = std::numeric_limits<double>::infinity();
-    enum class Phase { waiting, coupled, tail } phase = Phase::waiting;
     for (;;) {
       bars_->step(dt);
       ++bar_steps_;
       const double t = bars_->time();
-      if (phase == Phase::waiting) {
+      if (phase_ == Phase::waiting) {
         if (front_reached_face(inc)) {
-          phase = Phase::coupled;  // the DEM joins from the next bar step (end node still at rest)
+          phase_ = Phase::coupled;  // the DEM joins from the next bar step (end node still at rest)
           dem_start_ = t;
           dem_end_ = t + dem_duration_;
+          t_ref = t, wall_ref = std::chrono::steady_clock::now();
         } else if (t > arrival_deadline_) {
           throw SimulationError("shpb: the incident wave has not reached the specimen face by t = " +
                                 sfrcdem::detail::format_value(t) + " s (expected about " +
                                 sfrcdem::detail::format_value(expected_arrival_) + " s): check the source");
         }
-      } else if (phase == Phase::coupled) {
+      } else if (phase_ == Phase::coupled) {
         sim_.step(dt);
         check_platen_stiffness();
         if (sim_.step_count() % static_cast<std::uint64_t>(params_.record_stride) == 0) record(t);
@@ -334,25 +348,28 @@ class SplitHopkinsonBar {
           if (samples_.empty() || samples_.back().time != t) record(t);
           incident_platen().detach();
           transmitted_platen().detach();
-          phase = Phase::tail;
-          bars_end = t + tail_;
+          phase_ = Phase::tail;
+          bars_end_ = t + tail_;
         }
-      } else if (t >= bars_end - 0.5 * dt) {
+      } else if (t >= bars_end_ - 0.5 * dt) {
         break;
       }
-      if (opt.progress) {
-        const auto now = std::chrono::steady_clock::now();
-        if (std::chrono::duration<double>(now - last_print).count() >= opt.progress_interval_s) {
-          last_print = now;
-          const double wall = std::chrono::duration<double>(now - wall_start).count();
-          const SpecimenSample* s = samples_.empty() ? nullptr : &samples_.back();
-          std::fprintf(stderr, "shpb: t = %.2f us (%s), DEM step %llu, F1 = %.4g N, F2 = %.4g N, cracks %zu, wall %.1f s\n",
-                       t * 1e6, phase == Phase::waiting ? "bars only" : phase == Phase::coupled ? "bars + specimen" : "bars, tail",
-                       static_cast<unsigned long long>(sim_.step_count()), s ? s->force_incident : 0.0,
-                       s ? s->force_transmitted : 0.0, s ? s->cracks : std::size_t{0}, wall);
+      const auto now = std::chrono::steady_clock::now();
+      if (!opt.checkpoint_path.empty()) {
+        const bool by_steps = opt.checkpoint_every_dem_steps > 0 && phase_ == Phase::coupled &&
+                              sim_.step_count() % opt.checkpoint_every_dem_steps == 0;
+        if (by_steps || std::chrono::duration<double>(now - last_checkpoint).count() >= opt.checkpoint_interval_s) {
+          save_checkpoint(opt.checkpoint_path);
+          last_checkpoint = now;
         }
       }
+      if (opt.progress && std::chrono::duration<double>(now - last_print).count() >= opt.progress_interval_s) {
+        last_print = now;
+        print_progress(t, t_ref, std::chrono::duration<double>(now - wall_ref).count(),
+                       std::chrono::duration<double>(now - wall_start).count());
+      }
     }
+    phase_ = Phase::done;
     wall_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     return analyze();
   }
@@ -360,6 +377,55 @@ class SplitHopkinsonBar {
     return run([](const SplitHopkinsonBar&) {}, opt);
   }
   double wall_seconds() const { return wall_seconds_; }  ///< wall time of run() [s]
+
+  // ---- checkpoint -------------------------------------------------------------------------
+  /// Writes the running state (bars, gauges, platens, the specimen Simulation, samples, phase)
+  /// atomically to `path`. A SplitHopkinsonBar built again with the same parameters and the
+  /// same specimen reads it with load_checkpoint and run() continues bit for bit.
+  void save_checkpoint(const std::filesystem::path& path) {
+    std::ostringstream buffer(std::ios::binary);
+    io::BinaryWriter w(buffer);
+    w.string(checkpoint_signature());
+    w.value(dt_), w.value(phase_), w.value(bar_steps_), w.value(dem_start_), w.value(dem_end_), w.value(bars_end_);
+    w.value(k_usage_), w.vector(samples_);
+    bars_->save_state(w);
+    incident_platen().allow_checkpoint(true), transmitted_platen().allow_checkpoint(true);
+    try {
+      sim_.save(w);
+    } catch (...) {
+      incident_platen().allow_checkpoint(false), transmitted_platen().allow_checkpoint(false);
+      throw;
+    }
+    incident_platen().allow_checkpoint(false), transmitted_platen().allow_checkpoint(false);
+    if (!w.ok()) throw SimulationError("shpb: cannot serialise checkpoint " + path.string());
+    io::write_file_atomically(path, buffer.str());
+  }
+  /// Reads a checkpoint written by save_checkpoint of a test set up the same way (same
+  /// parameters and specimen: the time step and the bars' cells must match).
+  void load_checkpoint(const std::filesystem::path& path) {
+    if (bar_steps_ != 0) throw SimulationError("shpb: load_checkpoint on a test that has already run");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError("cannot open checkpoint " + path.string());
+    io::BinaryReader r(in, path.string());
+    r.expect(checkpoint_signature());
+    double dt = 0.0;
+    r.value(dt);
+    if (dt != dt_)
+      r.fail("it was written by a test with another time step (" + sfrcdem::detail::format_value(dt) + " s, here " +
+             sfrcdem::detail::format_value(dt_) + " s): the set-up or the specimen differs");
+    r.value(phase_), r.value(bar_steps_), r.value(dem_start_), r.value(dem_end_), r.value(bars_end_);
+    r.value(k_usage_), r.vector(samples_);
+    bars_->load_state(r);
+    incident_platen().allow_checkpoint(true), transmitted_platen().allow_checkpoint(true);
+    try {
+      sim_.load(r);
+    } catch (...) {
+      incident_platen().allow_checkpoint(false), transmitted_platen().allow_checkpoint(false);
+      throw;
+    }
+    incident_platen().allow_checkpoint(false), transmitted_platen().allow_checkpoint(false);
+    if (phase_ == Phase::done) throw InputError("checkpoint " + path.string() + " is of a finished test");
+  }
 
   // ---- analysis and energy ----------------------------------------------------------------
   /// Platen forces and velocities as the wave analysis takes them.
@@ -417,6 +483,27 @@ class SplitHopkinsonBar {
   }
 
  private:
+  enum class Phase : std::uint8_t { waiting, coupled, tail, done };
+
+  static std::string checkpoint_signature() {
+    return "sfrcdem-shpb-checkpoint-1:" + std::to_string(sizeof(SpecimenSample));
+  }
+
+  // Step, simulated time, rate and ETA on stderr: the remaining simulated time over the
+  // simulated-time rate of the phase in progress (an ETA from the bars-only phase is low).
+  void print_progress(double t, double t_ref, double wall_since_ref, double wall) const {
+    const SpecimenSample* s = samples_.empty() ? nullptr : &samples_.back();
+    const double end = phase_ == Phase::tail ? bars_end_ : (std::isfinite(dem_end_) ? dem_end_ + tail_ : expected_arrival_ + dem_duration_ + tail_);
+    const double rate = wall_since_ref > 0 ? (t - t_ref) / wall_since_ref : 0.0;  // simulated s per wall s
+    const double eta = rate > 0 ? std::max(0.0, end - t) / rate : 0.0;
+    std::fprintf(stderr,
+                 "shpb: t = %.2f us (%s), DEM step %llu, %.3g DEM steps/s, F1 = %.4g N, F2 = %.4g N, cracks %zu, "
+                 "wall %.1f s, ETA %.0f s\n",
+                 t * 1e6, phase_ == Phase::waiting ? "bars only" : phase_ == Phase::coupled ? "bars + specimen" : "bars, tail",
+                 static_cast<unsigned long long>(sim_.step_count()), phase_ == Phase::coupled && dt_ > 0 ? rate / dt_ : 0.0,
+                 s ? s->force_incident : 0.0, s ? s->force_transmitted : 0.0, s ? s->cracks : std::size_t{0}, wall, eta);
+  }
+
   // Specimen extent along the axis → platen faces, L_s, the lateral centre and radius.
   void place_specimen() {
     const auto& p = sim_.particles();
@@ -645,7 +732,8 @@ class SplitHopkinsonBar {
   std::uint64_t bar_steps_ = 0;
   std::size_t initial_bonds_ = 0;
   std::vector<SpecimenSample> samples_;
-  bool ran_ = false;
+  Phase phase_ = Phase::waiting;
+  double bars_end_ = std::numeric_limits<double>::infinity();
   double wall_seconds_ = 0.0;
 };
 
