@@ -1,0 +1,209 @@
+// compression — virtual quasi-static uniaxial compression (UCS) test of a specimen
+// (lab/uniaxial_compression.hpp, docs/lab.md §1).
+// The specimen is built by the specimen builder from config.specimen (a full SpecimenSpec,
+// docs/specimen.md §2) or loaded from config.specimen_file, bonded with the contact groups of
+// config.groups ("study": SEED-SUMMARY Table 1–3; or a group table in the JSON form of
+// io/group_table_json.hpp), optionally rescaled by config.scaling (lab/calibration.hpp:
+// scale_groups — e.g. the factors a calibration found), and compressed between two platens
+// along its axis (z) with the parameters of config.test (UniaxialCompressionParams: JSON keys =
+// field names, plus "platen_contact" (linear-law parameters) and "itz_group").
+//
+//   compression [config.json] [--out DIR] [--threads N] [--quiet] [--print-default-config]
+// Writes DIR/results.json (E, ν, UCS, strain at peak, ITZ broken fraction, cracks and bonds by
+// group, energy ledger by group, the config and the version), DIR/stress_strain.csv (one row
+// per sample: strain, stresses, lateral strain, cracks and intact bonds per group) and, for a
+// built specimen, DIR/specimen.json + specimen.bin (reloadable with "specimen_file").
+//
+// Default: VALIDATION §6.2's "benchmark to run early": a Ø10 × 20 mm mortar (matrix-only)
+// cylinder, about 1 000 balls of 0.45–0.72 mm at porosity 0.42 (near this mould's jamming point,
+// locked-in stress ≈ 1 MPa), with the study's Table 2–3 groups unscaled, at 6.25 1/s. It gives
+// a UCS near 370 MPa (docs/lab.md §4), not the ≈ 40–50 MPa of a mortar: the red flag. config
+// "scaling" (e.g. strength_factor 0.1 on "matrix-matrix") runs a rescaled table; an SFRC
+// specimen is a "specimen" with aggregates and fibres (docs/lab.md §4 has one).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <sfrcdem/io/atomic_file.hpp>
+#include <sfrcdem/io/group_table_json.hpp>
+#include <sfrcdem/io/json_params.hpp>
+#include <sfrcdem/lab/calibration.hpp>
+#include <sfrcdem/lab/uniaxial_compression.hpp>
+#include <sfrcdem/specimen/builder.hpp>
+#include <sfrcdem/version.hpp>
+
+#include "example_cli.hpp"
+
+using namespace sfrcdem;
+using io::Json;
+
+namespace {
+
+const char* kDefaultConfig = R"json({
+  "description": "Quasi-static UCS test of a small mortar (matrix-only) cylinder with the study's Table 2-3 groups",
+  "specimen": {
+    "description": "UCS cylinder: mortar, 10 mm x 20 mm",
+    "seed": 2026,
+    "domain": {"shape": "cylinder", "diameter": 0.010, "height": 0.020},
+    "aggregate": {"volume_fraction": 0.0},
+    "fiber": {"volume_fraction": 0.0},
+    "matrix": {
+      "min_radius": 0.00045,
+      "max_radius": 0.00072,
+      "target_porosity": 0.43,
+      "density": 3000.0
+    }
+  },
+  "specimen_file": "",
+  "groups": "study",
+  "scaling": {
+    "modulus_groups": [],
+    "strength_groups": [],
+    "stiffness_ratio_groups": [],
+    "modulus_factor": 1.0,
+    "strength_factor": 1.0,
+    "stiffness_ratio": 0.0
+  },
+  "test": {
+    "platen_speed": 0.125,
+    "max_axial_strain": 0.03,
+    "post_peak_stress_fraction": 0.7,
+    "local_damping": 0.7,
+    "relax_steps": 2000,
+    "record_interval": 50,
+    "time_step_safety": 0.5,
+    "itz_strain": 0.0025,
+    "itz_group": "matrix-aggregate",
+    "platen_contact": {"effective_modulus": 100.0e9, "stiffness_ratio": 1.5, "friction": 0.0}
+  }
+})json";
+
+const Json& object(const Json& j, const std::string& path, const std::string& key) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw InputError(path + "." + key + " is missing");
+  if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
+  return *it;
+}
+
+std::vector<std::string> names(const Json& j, const std::string& path) {
+  if (!j.is_array()) throw InputError(path + " must be an array of group names");
+  std::vector<std::string> out;
+  for (const Json& v : j) {
+    if (!v.is_string()) throw InputError(path + " must be an array of group names");
+    out.push_back(v.get<std::string>());
+  }
+  return out;
+}
+
+specimen::SpecimenGroups read_groups(const Json& j) {
+  if (j.is_string()) {
+    if (j.get<std::string>() != "study")
+      throw InputError("config.groups must be \"study\" or a group table object, got \"" + j.get<std::string>() + "\"");
+    return io::study_group_table();
+  }
+  if (!j.is_object()) throw InputError("config.groups must be \"study\" or a group table object");
+  return io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(j);
+}
+
+/// config.scaling applied to the table (stiffness_ratio 0: κ left as the table has it).
+specimen::SpecimenGroups apply_scaling(const specimen::SpecimenGroups& groups, const Json& j) {
+  const std::string path = "config.scaling";
+  io::require_keys(j, path, {"modulus_groups", "strength_groups", "stiffness_ratio_groups", "modulus_factor",
+                             "strength_factor", "stiffness_ratio"});
+  lab::GroupScaling sel;
+  sel.modulus_groups = j.contains("modulus_groups") ? names(j.at("modulus_groups"), path + ".modulus_groups")
+                                                    : std::vector<std::string>{};
+  sel.strength_groups = j.contains("strength_groups") ? names(j.at("strength_groups"), path + ".strength_groups")
+                                                      : std::vector<std::string>{};
+  sel.stiffness_ratio_groups = j.contains("stiffness_ratio_groups")
+                                   ? names(j.at("stiffness_ratio_groups"), path + ".stiffness_ratio_groups")
+                                   : std::vector<std::string>{};
+  lab::MicroScaling s;
+  s.modulus_factor = j.contains("modulus_factor") ? io::number(j, path, "modulus_factor") : 1.0;
+  s.strength_factor = j.contains("strength_factor") ? io::number(j, path, "strength_factor") : 1.0;
+  s.stiffness_ratio = j.contains("stiffness_ratio") ? io::number(j, path, "stiffness_ratio") : 0.0;
+  require_positive(path + ".modulus_factor", s.modulus_factor);
+  require_positive(path + ".strength_factor", s.strength_factor);
+  require_non_negative(path + ".stiffness_ratio", s.stiffness_ratio);
+  sel.set_stiffness_ratio = s.stiffness_ratio > 0;
+  lab::require_groups(groups, sel.modulus_groups, path + ".modulus_groups");
+  lab::require_groups(groups, sel.strength_groups, path + ".strength_groups");
+  lab::require_groups(groups, sel.stiffness_ratio_groups, path + ".stiffness_ratio_groups");
+  return lab::scale_groups(groups, sel, s);
+}
+
+int run(const examples::Options& opt) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "groups", "scaling"});
+  io::require_keys(config, "config", {"description", "specimen", "specimen_file", "groups", "scaling", "test"});
+  const specimen::SpecimenGroups groups = apply_scaling(read_groups(config.at("groups")), object(config, "config", "scaling"));
+  lab::UniaxialCompressionParams defaults;
+  defaults.progress = !opt.quiet;
+  const lab::UniaxialCompressionParams test =
+      lab::uniaxial_params_from_json(object(config, "config", "test"), "config.test", defaults);
+
+  // 1. The specimen.
+  const auto build_start = std::chrono::steady_clock::now();
+  const Json& file = config.at("specimen_file");
+  if (!file.is_string()) throw InputError("config.specimen_file must be a path (a string; \"\" to build the specimen)");
+  const bool built = file.get<std::string>().empty();
+  specimen::Specimen s;
+  if (built) {
+    specimen::BuildOptions b;
+    b.progress = !opt.quiet;
+    s = specimen::build_specimen(specimen::spec_from_json(object(config, "config", "specimen")), b);
+  } else {
+    s = specimen::load_specimen(file.get<std::string>());
+  }
+  const double build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
+  const std::filesystem::path out(opt.out_dir);
+  if (built) specimen::save_specimen(s, out / "specimen.json");
+  if (!opt.quiet)
+    std::fprintf(stderr, "compression: specimen of %zu particles (%zu aggregates, %zu fibres, %zu bonds) %s in %.1f s\n",
+                 s.particles.size(), s.aggregates.size(), s.fibers.size(), s.bonds.size(), built ? "built" : "loaded",
+                 build_seconds);
+
+  // 2. The test.
+  lab::UniaxialCompression t(s, groups, test);
+  if (!opt.quiet)
+    std::fprintf(stderr, "compression: gap %.4g m, area %.4g m2, platen speed %.4g m/s (%.4g 1/s)\n", t.initial_gap(),
+                 t.area(), t.platen_speed(), t.platen_speed() / t.initial_gap());
+  const lab::UniaxialCompressionResult r = t.run();
+
+  // 3. Outputs.
+  Json results = lab::to_json(r, false);
+  results["sfrcdem_version"] = version_string;
+  results["config"] = config;
+  results["specimen"] = {{"source", built ? "built" : "loaded"},
+                         {"particles", s.particles.size()},
+                         {"aggregates", s.aggregates.size()},
+                         {"fibers", s.fibers.size()},
+                         {"aggregate_volume_fraction", s.report.aggregate_volume_fraction.achieved},
+                         {"fiber_volume_fraction", s.report.fiber_volume_fraction.achieved},
+                         {"matrix_porosity", s.report.matrix_porosity.achieved},
+                         {"locked_in_mean_stress_pa", s.report.mean_stress}};
+  results["threads_requested"] = opt.threads;
+  results["threads_used"] = 1;
+  results["wall_time_s"] = {{"specimen", build_seconds},
+                            {"test", r.wall_seconds},
+                            {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()}};
+  io::write_file_atomically(out / "stress_strain.csv", lab::curves_csv(r));
+  io::write_file_atomically(out / "results.json", results.dump(2) + "\n");
+  if (!opt.quiet) {
+    std::printf("compression: %zu particles, E %.4g GPa, nu %.4f, UCS %.4g MPa at strain %.4g, ITZ broken at %.3g: ",
+                s.particles.size(), r.youngs_modulus / 1e9, r.poisson_ratio, r.ucs / 1e6, r.strain_at_peak, r.itz_strain);
+    if (std::isfinite(r.itz_broken_fraction)) std::printf("%.3f", r.itz_broken_fraction);
+    else std::printf("n/a");
+    std::printf(", %zu steps (%s), %.1f s; wrote %s\n", static_cast<std::size_t>(r.steps), r.stop_reason.c_str(),
+                r.wall_seconds, opt.out_dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return examples::run_example("compression", kDefaultConfig, "out/compression", argc, argv, run);
+}

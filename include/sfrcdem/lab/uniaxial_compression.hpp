@@ -1,0 +1,632 @@
+#pragma once
+// Virtual quasi-static uniaxial compression test (UCS test) of a built specimen (docs/lab.md §1).
+//
+// The specimen (specimen::Specimen: cylinder or box, axis z) gets the bonds and contact laws of a
+// group table (specimen::make_simulation) and two rigid planar platens (boundary::PlaneWall with
+// the linear law) placed on its extreme particle surfaces, min(z − r) and max(z + r). The platens
+// close at a prescribed speed v: each moves at v/2 toward the other (default, symmetric, so the
+// specimen's centre stays put and the two end zones see the same history), or the top one alone
+// at v (`top_platen_only`). The lateral surface is free. Integration: PFC's central-difference
+// scheme with local non-viscous damping α (integrator::CentralDifference); α = 0.7 is PFC's
+// default for quasi-static runs: it removes the kinetic energy of the loading waves so the
+// specimen passes through a sequence of equilibria at a platen speed that a dashpot-only
+// specimen would feel as dynamic. It does not change the static stiffness; it damps the
+// post-peak fragment motion, so post-peak energies are those of a damped specimen.
+//
+// Seating stage: the builder's specimen comes out of its mould with a small locked-in stress
+// (the linear parts of the bonded contacts keep their overlaps; the bonds are installed stress
+// free), so once the mould is gone it expands a little. For `relax_steps` steps before loading
+// the platens are servo walls (boundary::Servo) holding `seating_stress` (0 by default: they
+// follow the specimen out), the specimen relaxes under local damping, and the test starts from
+// there: H0, the lateral gauge's reference positions and the time origin of the loading are
+// taken at the end of this stage. (Without it the first ~10 wave transits of the loading mix the
+// relaxation into the curve: a jump of σ and ε_l at zero strain, a platen-force imbalance.)
+//
+// Definitions (all samples are taken every `record_interval` steps of the loading):
+//   axial strain     ε_a = (H0 − gap)/H0, gap = z_top − z_bottom of the platens, H0 its initial
+//                    value (compression positive). It includes the platen-contact compliance
+//                    (like a test machine's cross-head reading): stiff platens keep that small.
+//   axial stress     σ_a = ½(F_bottom + F_top)/A0, F the compressive normal force of the
+//                    particles on each platen, A0 the nominal section (π D²/4, or size_x·size_y).
+//   lateral strain   ε_l: from the outermost particles at mid-height (a circumferential gauge):
+//                    particles whose surface is within `lateral_shell_thickness` of the lateral
+//                    surface of the particle set and whose initial centre is in the middle
+//                    `lateral_gauge_fraction` of the height. Cylinder: least-squares slope of the
+//                    radial displacement on the initial radius, ε_l = Σρ₀Δρ/Σρ₀² (a uniform
+//                    radial strain fits exactly; a rigid lateral shift cancels around the ring).
+//                    Box: the same along x over the two x-face shells and along y over the two
+//                    y-face shells, ε_l = ½(ε_x + ε_y). Extension positive.
+//   E                least-squares slope of σ_a against ε_a over the pre-peak samples with
+//                    σ_a ∈ [window_low, window_high]·UCS (default 10 %–50 %).
+//   ν                least-squares slope of ε_l against ε_a over the same samples (with ε_a
+//                    compression positive and ε_l extension positive, ν = −Δε_lat/Δε_ax in a
+//                    tension-positive convention).
+//   UCS              the largest σ_a sampled; strain at peak is its ε_a.
+//   ITZ broken       1 − intact/initial bonds of group `itz_group` ("matrix-aggregate") at the
+//                    first sample with ε_a ≥ `itz_strain` (default 0.25 %); NaN if not reached or
+//                    if the specimen has no ITZ bonds.
+// Stopping: ε_a ≥ max_axial_strain; or, once ε_a ≥ stop_min_axial_strain, a sample after the peak
+// with σ_a ≤ post_peak_stress_fraction·UCS; or max_steps.
+// Time step: dt = time_step_safety × the engine's critical estimate (bonds and platen contacts),
+// re-estimated every `time_step_check_interval` steps and only ever lowered.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sfrcdem/boundary/wall.hpp"
+#include "sfrcdem/contact/linear.hpp"
+#include "sfrcdem/core/error.hpp"
+#include "sfrcdem/detail/fields.hpp"
+#include "sfrcdem/integrator/central_difference.hpp"
+#include "sfrcdem/io/json_params.hpp"
+#include "sfrcdem/lab/lab_common.hpp"
+#include "sfrcdem/observe/energy_ledger.hpp"
+#include "sfrcdem/observe/progress.hpp"
+#include "sfrcdem/specimen/specimen.hpp"
+
+namespace sfrcdem::lab {
+
+struct UniaxialCompressionParams {
+  double platen_speed = 0.05;             ///< v [m/s], closing speed of the platen gap (used when axial_strain_rate is 0)
+  double axial_strain_rate = 0.0;         ///< ε̇ [1/s]; > 0 sets v = ε̇·H0
+  bool top_platen_only = false;           ///< false: both platens at v/2; true: the top one at v, the bottom fixed
+  double local_damping = 0.7;             ///< α [-] of the central-difference scheme (PFC quasi-static default)
+  double max_axial_strain = 0.01;         ///< ε_max [-], stop at this axial strain
+  double post_peak_stress_fraction = 0.7; ///< f [-]: stop after the peak once σ ≤ f·UCS (0: never)
+  double stop_min_axial_strain = 5e-4;    ///< [-] the post-peak stop is not checked below this strain
+  int relax_steps = 2000;                 ///< steps of the seating stage before loading [-] (0: none)
+  double seating_stress = 0.0;            ///< σ_seat [Pa] the servo platens hold during the seating stage
+  int record_interval = 50;               ///< steps between samples [-]
+  double time_step_safety = 0.5;          ///< f in dt = f·dt_crit [-]
+  int time_step_check_interval = 1000;    ///< steps between re-estimates of dt_crit [-]
+  double window_low = 0.1;                ///< lower end of the E, ν window, fraction of UCS [-]
+  double window_high = 0.5;               ///< upper end of the E, ν window, fraction of UCS [-]
+  double itz_strain = 0.0025;             ///< ε_a at which the ITZ broken fraction is read [-]
+  double lateral_shell_thickness = 0.0;   ///< [m] of the lateral-strain shell; 0 = 2 × mean particle radius
+  double lateral_gauge_fraction = 0.5;    ///< middle fraction of the height used for ε_l [-]
+  double max_steps = 2e8;                 ///< hard step limit [-]
+  bool progress = false;                  ///< progress lines (step, time, rate, ETA) on stderr
+  /// The platens' contact law (linear). Default: stiff (E* = 100 GPa), frictionless (PC2004's UCS
+  /// walls), no dashpots (the local damping does the quieting).
+  contact::LinearParams platen_contact = default_platen_contact();
+  std::string itz_group = "matrix-aggregate";  ///< group whose broken fraction is reported
+
+  static contact::LinearParams default_platen_contact() {
+    contact::LinearParams p;
+    p.effective_modulus = 100e9;
+    p.stiffness_ratio = 1.5;
+    p.friction = 0.0;
+    return p;
+  }
+
+  /// The numeric fields (JSON keys = names); platen_contact and itz_group are read separately.
+  static constexpr auto fields() {
+    using detail::Bound;
+    using detail::field;
+    using P = UniaxialCompressionParams;
+    return std::tuple{field("platen_speed", &P::platen_speed, Bound::non_negative, "m/s"),
+                      field("axial_strain_rate", &P::axial_strain_rate, Bound::non_negative, "1/s"),
+                      field("top_platen_only", &P::top_platen_only, Bound::any, "-"),
+                      field("local_damping", &P::local_damping, Bound::unit_interval, "-"),
+                      field("max_axial_strain", &P::max_axial_strain, Bound::positive, "-"),
+                      field("post_peak_stress_fraction", &P::post_peak_stress_fraction, Bound::unit_interval, "-"),
+                      field("stop_min_axial_strain", &P::stop_min_axial_strain, Bound::non_negative, "-"),
+                      field("relax_steps", &P::relax_steps, Bound::non_negative, "-"),
+                      field("seating_stress", &P::seating_stress, Bound::non_negative, "Pa"),
+                      field("record_interval", &P::record_interval, Bound::positive, "-"),
+                      field("time_step_safety", &P::time_step_safety, Bound::positive, "-"),
+                      field("time_step_check_interval", &P::time_step_check_interval, Bound::positive, "-"),
+                      field("window_low", &P::window_low, Bound::unit_interval, "-"),
+                      field("window_high", &P::window_high, Bound::unit_interval, "-"),
+                      field("itz_strain", &P::itz_strain, Bound::non_negative, "-"),
+                      field("lateral_shell_thickness", &P::lateral_shell_thickness, Bound::non_negative, "m"),
+                      field("lateral_gauge_fraction", &P::lateral_gauge_fraction, Bound::unit_interval, "-"),
+                      field("max_steps", &P::max_steps, Bound::positive, "-"),
+                      field("progress", &P::progress, Bound::any, "-")};
+  }
+
+  void validate(std::string_view context = "") const {
+    const std::string c(context);
+    std::apply([&](const auto&... f) {
+      ([&] {
+        using T = std::remove_cvref_t<decltype(this->*(f.member))>;
+        if constexpr (!std::is_same_v<T, bool>)
+          detail::check_bound(context, f.name, f.bound, static_cast<double>(this->*(f.member)));
+      }(), ...);
+    }, fields());
+    require(platen_speed > 0 || axial_strain_rate > 0, c + "platen_speed", "> 0 (or set axial_strain_rate > 0)",
+            platen_speed);
+    require(local_damping < 1, c + "local_damping", "< 1", local_damping);
+    require(post_peak_stress_fraction < 1, c + "post_peak_stress_fraction", "< 1", post_peak_stress_fraction);
+    require(time_step_safety <= 1, c + "time_step_safety", "<= 1 (a fraction of the critical step)", time_step_safety);
+    require(window_high > window_low, c + "window_high", "> window_low (" + detail::format_value(window_low) + ")",
+            window_high);
+    require(lateral_gauge_fraction > 0, c + "lateral_gauge_fraction", "> 0", lateral_gauge_fraction);
+    require(max_steps >= 1 && max_steps == std::floor(max_steps), c + "max_steps", "a whole number >= 1", max_steps);
+    platen_contact.validate(c + "platen_contact.");
+    if (itz_group.empty()) throw InputError(c + "itz_group must name a contact group");
+  }
+};
+
+/// One sample of the curves.
+struct CompressionSample {
+  std::uint64_t step = 0;        ///< engine step count (seating stage included)
+  double time = 0.0;             ///< [s] since the loading started
+  double axial_strain = 0.0;     ///< ε_a [-], compression positive
+  double axial_stress = 0.0;     ///< σ_a [Pa], compression positive
+  double stress_bottom = 0.0;    ///< F_bottom/A0 [Pa]
+  double stress_top = 0.0;       ///< F_top/A0 [Pa]
+  double lateral_strain = 0.0;   ///< ε_l [-], extension positive
+  std::vector<std::size_t> cracks;  ///< cumulative cracks, [group·kCrackModes + mode]: tension, shear, softening_exhausted
+  std::vector<std::size_t> bonds;   ///< intact bonds per group
+};
+
+struct UniaxialCompressionResult {
+  std::vector<std::string> group_names;
+  std::vector<CompressionSample> samples;
+  std::vector<std::size_t> bonds_initial;  ///< intact bonds per group before loading
+  double youngs_modulus = std::numeric_limits<double>::quiet_NaN();  ///< E [Pa]
+  double poisson_ratio = std::numeric_limits<double>::quiet_NaN();   ///< ν [-]
+  double modulus_fit_r2 = std::numeric_limits<double>::quiet_NaN();  ///< R² of the E fit [-]
+  std::size_t window_samples = 0;     ///< samples in the E, ν window
+  double ucs = 0.0;                   ///< peak σ_a [Pa]
+  double strain_at_peak = 0.0;        ///< [-]
+  double time_at_peak = 0.0;          ///< [s]
+  std::size_t peak_index = 0;         ///< sample index of the peak
+  double itz_broken_fraction = std::numeric_limits<double>::quiet_NaN();  ///< [-] at itz_strain
+  double itz_strain = 0.0;            ///< [-]
+  /// max over pre-peak samples with σ ≥ window_low·UCS of |σ_top − σ_bottom|/σ_a (quasi-static equilibrium) [-]
+  double max_platen_imbalance_before_peak = std::numeric_limits<double>::quiet_NaN();
+  double mean_platen_imbalance_before_peak = std::numeric_limits<double>::quiet_NaN();  ///< the mean of the same [-]
+  std::vector<std::size_t> cracks_at_peak;  ///< [group·kCrackModes + mode]
+  std::vector<std::size_t> cracks_at_end;
+  observe::EnergyReport energy;       ///< the ledger at the end
+  std::string stop_reason;            ///< "max_axial_strain", "post_peak" or "max_steps"
+  std::vector<std::string> warnings;  ///< what makes the result doubtful (bonds broken while seating, no E window, ...)
+  double initial_gap = 0.0;           ///< H0 [m]
+  double area = 0.0;                  ///< A0 [m²]
+  double platen_speed = 0.0;          ///< v [m/s] (gap closing speed)
+  double time_step = 0.0;             ///< last dt [s]
+  std::uint64_t steps = 0;            ///< loading steps
+  std::uint64_t relax_steps = 0;      ///< seating-stage steps before them
+  double seating_stress_bottom = 0.0; ///< platen stresses at the end of the seating stage [Pa]
+  double seating_stress_top = 0.0;
+  std::size_t particles = 0;
+  std::size_t lateral_gauge_particles = 0;
+  double wall_seconds = 0.0;
+
+  std::size_t group_index(const std::string& name) const {
+    for (std::size_t g = 0; g < group_names.size(); ++g)
+      if (group_names[g] == name) return g;
+    throw InputError("no contact group named '" + name + "'");
+  }
+  /// Cracks of one group (all modes) in a crack vector of this result.
+  std::size_t cracks_of(const std::vector<std::size_t>& v, const std::string& group) const {
+    const std::size_t g = group_index(group);
+    std::size_t n = 0;
+    for (std::size_t m = 0; m < kCrackModes; ++m) n += v.at(g * kCrackModes + m);
+    return n;
+  }
+};
+
+namespace uniaxial_detail {
+
+/// The particles of the lateral gauge and what ε_l needs from their initial positions.
+struct LateralGauge {
+  bool cylinder = true;
+  double cx = 0.0, cy = 0.0;  ///< axis (cylinder) or section centre (box) [m]
+  std::vector<std::uint32_t> radial;      ///< cylinder: the shell
+  std::vector<std::uint32_t> x_shell, y_shell;  ///< box: the x-face and y-face shells
+  std::vector<double> r0, x0, y0;         ///< initial ρ (cylinder) or x, y of every particle [m]
+
+  void build(const core::ParticleStore& p, const specimen::DomainSpec& d, double shell, double z_lo, double z_hi) {
+    cylinder = d.shape == specimen::DomainShape::cylinder;
+    cx = cylinder ? 0.0 : 0.5 * d.size.x();
+    cy = cylinder ? 0.0 : 0.5 * d.size.y();
+    const std::size_t n = p.size();
+    r0.assign(n, 0.0), x0.assign(n, 0.0), y0.assign(n, 0.0);
+    double rho_max = 0, x_min = 1e300, x_max = -1e300, y_min = 1e300, y_max = -1e300;
+    for (std::size_t i = 0; i < n; ++i) {
+      x0[i] = p.x[i], y0[i] = p.y[i];
+      r0[i] = std::hypot(p.x[i] - cx, p.y[i] - cy);
+      rho_max = std::max(rho_max, r0[i] + p.radius[i]);
+      x_min = std::min(x_min, p.x[i] - p.radius[i]), x_max = std::max(x_max, p.x[i] + p.radius[i]);
+      y_min = std::min(y_min, p.y[i] - p.radius[i]), y_max = std::max(y_max, p.y[i] + p.radius[i]);
+    }
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (p.z[i] < z_lo || p.z[i] > z_hi) continue;
+      if (cylinder) {
+        if (r0[i] + p.radius[i] >= rho_max - shell && r0[i] > 0) radial.push_back(i);
+      } else {
+        if (p.x[i] - p.radius[i] <= x_min + shell || p.x[i] + p.radius[i] >= x_max - shell) x_shell.push_back(i);
+        if (p.y[i] - p.radius[i] <= y_min + shell || p.y[i] + p.radius[i] >= y_max - shell) y_shell.push_back(i);
+      }
+    }
+  }
+  std::size_t size() const { return cylinder ? radial.size() : x_shell.size() + y_shell.size(); }
+
+  double strain(const core::ParticleStore& p) const {
+    if (cylinder) {
+      double num = 0, den = 0;
+      for (std::uint32_t i : radial) {
+        const double rho = std::hypot(p.x[i] - cx, p.y[i] - cy);
+        num += r0[i] * (rho - r0[i]), den += r0[i] * r0[i];
+      }
+      return den > 0 ? num / den : 0.0;
+    }
+    double nx = 0, dx = 0, ny = 0, dy = 0;
+    for (std::uint32_t i : x_shell) {
+      const double a = x0[i] - cx;
+      nx += a * (p.x[i] - x0[i]), dx += a * a;
+    }
+    for (std::uint32_t i : y_shell) {
+      const double a = y0[i] - cy;
+      ny += a * (p.y[i] - y0[i]), dy += a * a;
+    }
+    return 0.5 * ((dx > 0 ? nx / dx : 0.0) + (dy > 0 ? ny / dy : 0.0));
+  }
+};
+
+}  // namespace uniaxial_detail
+
+/// The test: construct with a specimen, a group table and parameters; run() once.
+class UniaxialCompression {
+ public:
+  using Platen = boundary::PlaneWall<contact::Linear>;
+  using Sim = specimen::SpecimenSimulation<integrator::CentralDifference, Platen, Platen>;
+
+  UniaxialCompression(const specimen::Specimen& s, specimen::SpecimenGroups groups, UniaxialCompressionParams params)
+      : params_((params.validate("uniaxial_compression."), std::move(params))),
+        domain_(s.spec.domain),
+        sim_(make(s, std::move(groups), params_)) {
+    z_bottom_ = sim_.template boundary<0>().shape().point.z();
+    z_top_ = sim_.template boundary<1>().shape().point.z();
+    h0_ = z_top_ - z_bottom_;
+    area_ = nominal_area(domain_);
+    speed_ = params_.axial_strain_rate > 0 ? params_.axial_strain_rate * h0_ : params_.platen_speed;
+  }
+
+  Sim& simulation() { return sim_; }
+  const Sim& simulation() const { return sim_; }
+  const UniaxialCompressionParams& params() const { return params_; }
+  double initial_gap() const { return h0_; }
+  double area() const { return area_; }
+  double platen_speed() const { return speed_; }
+
+  UniaxialCompressionResult run() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    UniaxialCompressionResult r;
+    for (const core::GroupEntry& g : sim_.groups().groups()) r.group_names.push_back(g.name);
+    r.bonds_initial = sim_.bond_count_by_group();
+    r.initial_gap = h0_, r.area = area_, r.platen_speed = speed_, r.particles = sim_.particles().size();
+    r.itz_strain = params_.itz_strain;
+    const core::ParticleStore& p = sim_.particles();
+
+    // Time step: half the bonded specimen's estimate for the first step (the platens find their
+    // contacts in it), then the estimate with the platen contacts; afterwards only ever lowered.
+    double dt = params_.time_step_safety * sim_.critical_time_step().critical * 0.5;
+    sim_.options().time_step_safety = std::max(sim_.options().time_step_safety, params_.time_step_safety);
+    std::uint64_t step = 0;
+    auto advance = [&] {
+      sim_.step(dt);
+      ++step;
+      if (step == 1 || step % static_cast<std::uint64_t>(params_.time_step_check_interval) == 0) {
+        const double est = params_.time_step_safety * sim_.critical_time_step().critical;
+        if (est < dt || step == 1) dt = est;
+      }
+    };
+
+    // Seating stage (servo platens), then the loading from the relaxed state.
+    if (params_.relax_steps > 0) {
+      boundary::Servo servo;
+      servo.target_stress = params_.seating_stress;
+      servo.area = area_;
+      servo.max_speed = std::max(10.0 * speed_, 0.2);
+      sim_.template boundary<0>().set_servo(servo);
+      sim_.template boundary<1>().set_servo(servo);
+      for (int k = 0; k < params_.relax_steps; ++k) advance();
+    }
+    r.relax_steps = step;
+    r.seating_stress_bottom = sim_.template boundary<0>().normal_stress(area_);
+    r.seating_stress_top = sim_.template boundary<1>().normal_stress(area_);
+    z_bottom_ = sim_.template boundary<0>().shape().point.z();
+    z_top_ = sim_.template boundary<1>().shape().point.z();
+    h0_ = z_top_ - z_bottom_;
+    t0_ = sim_.time();
+    set_loading_velocity();
+    r.initial_gap = h0_;
+
+    double mean_r = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) mean_r += p.radius[i];
+    mean_r /= std::max<std::size_t>(1, p.size());
+    const double shell = params_.lateral_shell_thickness > 0 ? params_.lateral_shell_thickness : 2.0 * mean_r;
+    const double zc = 0.5 * (z_bottom_ + z_top_), half = 0.5 * params_.lateral_gauge_fraction * h0_;
+    gauge_.build(p, domain_, shell, zc - half, zc + half);
+    r.lateral_gauge_particles = gauge_.size();
+
+    const auto max_steps = static_cast<std::uint64_t>(params_.max_steps);
+    const double strain_rate = speed_ / h0_;
+    observe::Progress progress(params_.progress, 5.0);
+    progress.start(static_cast<std::size_t>(std::min<double>(
+        static_cast<double>(max_steps), std::ceil(params_.max_axial_strain / strain_rate / dt))));
+
+    r.samples.push_back(sample());
+    double peak = -1e300;
+    const std::uint64_t first = step;
+    while (true) {
+      advance();
+      const std::uint64_t loading = step - first;
+      const double strain = axial_strain();
+      const bool at_end = strain >= params_.max_axial_strain || loading >= max_steps;
+      if (loading % static_cast<std::uint64_t>(params_.record_interval) == 0 || at_end) {
+        r.samples.push_back(sample());
+        const CompressionSample& s = r.samples.back();
+        if (s.axial_stress > peak) {
+          peak = s.axial_stress;
+          r.peak_index = r.samples.size() - 1;
+        }
+        progress.update(static_cast<std::size_t>(loading), s.time);
+        if (strain >= params_.max_axial_strain) { r.stop_reason = "max_axial_strain"; break; }
+        if (loading >= max_steps) { r.stop_reason = "max_steps"; break; }
+        if (params_.post_peak_stress_fraction > 0 && strain >= params_.stop_min_axial_strain && peak > 0 &&
+            r.peak_index + 1 < r.samples.size() && s.axial_stress <= params_.post_peak_stress_fraction * peak) {
+          r.stop_reason = "post_peak";
+          break;
+        }
+      }
+    }
+    r.steps = step - first;
+    r.time_step = dt;
+    analyse(r);
+    std::size_t seated = 0, bonds = 0;
+    for (std::size_t c : r.samples.front().cracks) seated += c;
+    for (std::size_t b : r.bonds_initial) bonds += b;
+    if (seated > 0.01 * static_cast<double>(bonds))
+      r.warnings.push_back(std::to_string(seated) + " of " + std::to_string(bonds) +
+                           " bonds broke in the seating stage, before any loading: the specimen's locked-in stress "
+                           "(builder report mean_stress) is too high for its bond strengths; build it nearer the "
+                           "jamming porosity (docs/specimen.md §2)");
+    if (r.window_samples < 3)
+      r.warnings.push_back("fewer than 3 samples in the E window: E and nu not measured (lower record_interval)");
+    if (r.stop_reason == "max_steps") r.warnings.push_back("stopped at max_steps");
+    if (r.stop_reason == "max_axial_strain" && params_.post_peak_stress_fraction > 0 && r.peak_index + 1 >= r.samples.size())
+      r.warnings.push_back("the stress was still rising at max_axial_strain: the UCS is a lower bound");
+    r.energy = sim_.energy();
+    r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    return r;
+  }
+
+ private:
+  static Sim make(const specimen::Specimen& s, specimen::SpecimenGroups groups, const UniaxialCompressionParams& p) {
+    const core::ParticleStore& ps = s.particles;
+    if (ps.size() == 0) throw InputError("uniaxial_compression: the specimen has no particles");
+    double lo = 1e300, hi = -1e300;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      lo = std::min(lo, ps.z[i] - ps.radius[i]);
+      hi = std::max(hi, ps.z[i] + ps.radius[i]);
+    }
+    boundary::Plane bottom{Vec3(0, 0, lo), Vec3::UnitZ()};
+    boundary::Plane top{Vec3(0, 0, hi), -Vec3::UnitZ()};
+    return specimen::make_simulation(s, std::move(groups), integrator::CentralDifference(p.local_damping),
+                                     Platen(bottom, p.platen_contact, "bottom_platen"),
+                                     Platen(top, p.platen_contact, "top_platen"));
+  }
+
+  UniaxialCompressionParams params_;
+  specimen::DomainSpec domain_;
+  Sim sim_;
+  double z_bottom_ = 0, z_top_ = 0, h0_ = 0, area_ = 0, speed_ = 0, t0_ = 0;
+  uniaxial_detail::LateralGauge gauge_;
+
+  void set_loading_velocity() {
+    if (params_.top_platen_only) {
+      sim_.template boundary<0>().set_velocity(Vec3::Zero());
+      sim_.template boundary<1>().set_velocity(Vec3(0, 0, -speed_));
+    } else {
+      sim_.template boundary<0>().set_velocity(Vec3(0, 0, 0.5 * speed_));
+      sim_.template boundary<1>().set_velocity(Vec3(0, 0, -0.5 * speed_));
+    }
+  }
+
+  double axial_strain() const {
+    const double gap = sim_.template boundary<1>().shape().point.z() - sim_.template boundary<0>().shape().point.z();
+    return (h0_ - gap) / h0_;
+  }
+
+  CompressionSample sample() const {
+    CompressionSample s;
+    s.step = sim_.step_count();
+    s.time = sim_.time() - t0_;
+    s.axial_strain = axial_strain();
+    s.stress_bottom = sim_.template boundary<0>().normal_stress(area_);
+    s.stress_top = sim_.template boundary<1>().normal_stress(area_);
+    s.axial_stress = 0.5 * (s.stress_bottom + s.stress_top);
+    s.lateral_strain = gauge_.strain(sim_.particles());
+    s.cracks = crack_counts(sim_.cracks());
+    s.bonds = sim_.bond_count_by_group();
+    return s;
+  }
+
+  void analyse(UniaxialCompressionResult& r) const {
+    const auto& S = r.samples;
+    const CompressionSample& pk = S[r.peak_index];
+    r.ucs = pk.axial_stress;
+    r.strain_at_peak = pk.axial_strain;
+    r.time_at_peak = pk.time;
+    r.cracks_at_peak = pk.cracks;
+    r.cracks_at_end = S.back().cracks;
+    std::vector<double> e, s, l;
+    double worst = 0.0, sum = 0.0;
+    std::size_t counted = 0;
+    for (std::size_t k = 0; k <= r.peak_index; ++k) {
+      const double sig = S[k].axial_stress;
+      if (sig >= params_.window_low * r.ucs && sig <= params_.window_high * r.ucs) {
+        e.push_back(S[k].axial_strain), s.push_back(sig), l.push_back(S[k].lateral_strain);
+      }
+      if (sig >= params_.window_low * r.ucs && sig > 0) {
+        const double d = std::abs(S[k].stress_top - S[k].stress_bottom) / sig;
+        worst = std::max(worst, d), sum += d, ++counted;
+      }
+    }
+    if (counted > 0) r.max_platen_imbalance_before_peak = worst, r.mean_platen_imbalance_before_peak = sum / counted;
+    r.window_samples = e.size();
+    if (e.size() >= 3) {
+      const LineFit fs = fit_line(e, s), fl = fit_line(e, l);
+      r.youngs_modulus = fs.slope;
+      r.modulus_fit_r2 = fs.r2;
+      r.poisson_ratio = fl.slope;
+    }
+    // ITZ broken fraction at itz_strain.
+    std::size_t g = r.group_names.size();
+    for (std::size_t k = 0; k < r.group_names.size(); ++k)
+      if (r.group_names[k] == params_.itz_group) g = k;
+    if (g < r.group_names.size() && r.bonds_initial[g] > 0)
+      for (const CompressionSample& c : S)
+        if (c.axial_strain >= params_.itz_strain) {
+          r.itz_broken_fraction = 1.0 - static_cast<double>(c.bonds[g]) / static_cast<double>(r.bonds_initial[g]);
+          break;
+        }
+  }
+};
+
+/// Runs the test once (see UniaxialCompression).
+inline UniaxialCompressionResult uniaxial_compression(const specimen::Specimen& s, specimen::SpecimenGroups groups,
+                                                      const UniaxialCompressionParams& params) {
+  UniaxialCompression test(s, std::move(groups), params);
+  return test.run();
+}
+
+/// UniaxialCompressionParams from JSON: the numeric fields by their names, "platen_contact" (the
+/// linear law's parameters, merged over the defaults') and "itz_group"; unknown keys rejected,
+/// every error naming `path.key`.
+inline UniaxialCompressionParams uniaxial_params_from_json(const io::Json& j, const std::string& path,
+                                                           UniaxialCompressionParams defaults = {}) {
+  if (!j.is_object()) throw InputError(path + " must be a JSON object");
+  io::Json numeric = j;
+  if (numeric.contains("platen_contact")) {
+    defaults.platen_contact = io::params_from_json<contact::LinearParams>(numeric.at("platen_contact"),
+                                                                          path + ".platen_contact", defaults.platen_contact);
+    numeric.erase("platen_contact");
+  }
+  if (numeric.contains("itz_group")) {
+    if (!numeric.at("itz_group").is_string()) throw InputError(path + ".itz_group must be a group name");
+    defaults.itz_group = numeric.at("itz_group").get<std::string>();
+    numeric.erase("itz_group");
+  }
+  UniaxialCompressionParams p = io::params_from_json<UniaxialCompressionParams>(numeric, path, defaults);
+  p.validate(path + ".");
+  return p;
+}
+
+/// The scalar results, the curves (as columns) and the end-of-test energy ledger by group.
+inline io::Json to_json(const UniaxialCompressionResult& r, bool with_curves = true) {
+  using io::Json;
+  auto num = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  auto by_group = [&](const std::vector<std::size_t>& v) {
+    Json j = Json::object();
+    for (std::size_t g = 0; g < r.group_names.size() && g < v.size(); ++g) j[r.group_names[g]] = v[g];
+    return j;
+  };
+  auto cracks = [&](const std::vector<std::size_t>& v) {
+    Json j = Json::object();
+    for (std::size_t g = 0; g < r.group_names.size(); ++g) {
+      if (v.size() < (g + 1) * kCrackModes) break;
+      const std::size_t t = v[g * kCrackModes], s = v[g * kCrackModes + 1], f = v[g * kCrackModes + 2];
+      j[r.group_names[g]] = {{"total", t + s + f}, {"tension", t}, {"shear", s}, {"softening_exhausted", f}};
+    }
+    return j;
+  };
+  Json energy = Json::object();
+  const observe::EnergyReport& e = r.energy;
+  energy["kinetic"] = e.kinetic, energy["strain"] = e.strain, energy["slip"] = e.slip, energy["dashpot"] = e.dashpot;
+  energy["softening"] = e.softening, energy["broken"] = e.broken, energy["transition"] = e.transition;
+  energy["local_damping"] = e.local_damping, energy["boundary_work"] = e.boundary_work;
+  energy["initial"] = e.initial, energy["residual"] = e.residual();
+  Json groups = Json::object();
+  for (const observe::GroupEnergy& g : e.groups)
+    groups[g.name] = {{"strain", g.strain},       {"slip", g.dissipated.slip},       {"dashpot", g.dissipated.dashpot},
+                      {"softening", g.dissipated.softening}, {"broken", g.dissipated.broken},
+                      {"transition", g.dissipated.transition}};
+  energy["by_group"] = groups;
+  Json j = {{"youngs_modulus_pa", num(r.youngs_modulus)},
+            {"youngs_modulus_definition", "least-squares slope of stress on axial strain, pre-peak samples with stress in "
+                                          "[window_low, window_high] x UCS"},
+            {"poisson_ratio", num(r.poisson_ratio)},
+            {"poisson_ratio_definition", "least-squares slope of lateral strain (mid-height outer shell, extension "
+                                         "positive) on axial strain (compression positive), same window"},
+            {"modulus_fit_r2", num(r.modulus_fit_r2)},
+            {"window_samples", r.window_samples},
+            {"ucs_pa", r.ucs},
+            {"strain_at_peak", r.strain_at_peak},
+            {"time_at_peak_s", r.time_at_peak},
+            {"itz_strain", r.itz_strain},
+            {"itz_broken_fraction", num(r.itz_broken_fraction)},
+            {"max_platen_imbalance_before_peak", num(r.max_platen_imbalance_before_peak)},
+            {"mean_platen_imbalance_before_peak", num(r.mean_platen_imbalance_before_peak)},
+            {"cracks_at_peak", cracks(r.cracks_at_peak)},
+            {"cracks_at_end", cracks(r.cracks_at_end)},
+            {"bonds_initial", by_group(r.bonds_initial)},
+            {"bonds_at_end", by_group(r.samples.empty() ? std::vector<std::size_t>{} : r.samples.back().bonds)},
+            {"energy_at_end_j", energy},
+            {"cracks_before_loading", r.samples.empty() ? std::size_t{0} : [&] {
+               std::size_t n = 0;
+               for (std::size_t c : r.samples.front().cracks) n += c;
+               return n;
+             }()},
+            {"stop_reason", r.stop_reason},
+            {"warnings", r.warnings},
+            {"initial_gap_m", r.initial_gap},
+            {"area_m2", r.area},
+            {"platen_speed_m_s", r.platen_speed},
+            {"axial_strain_rate_per_s", r.initial_gap > 0 ? r.platen_speed / r.initial_gap : 0.0},
+            {"time_step_s", r.time_step},
+            {"steps", r.steps},
+            {"relax_steps", r.relax_steps},
+            {"seating_stress_pa", {{"bottom", r.seating_stress_bottom}, {"top", r.seating_stress_top}}},
+            {"particles", r.particles},
+            {"lateral_gauge_particles", r.lateral_gauge_particles},
+            {"wall_seconds", r.wall_seconds}};
+  if (with_curves) {
+    Json c = {{"time_s", Json::array()}, {"axial_strain", Json::array()}, {"axial_stress_pa", Json::array()},
+              {"lateral_strain", Json::array()}};
+    for (const CompressionSample& s : r.samples) {
+      c["time_s"].push_back(s.time), c["axial_strain"].push_back(s.axial_strain);
+      c["axial_stress_pa"].push_back(s.axial_stress), c["lateral_strain"].push_back(s.lateral_strain);
+    }
+    j["curves"] = c;
+  }
+  return j;
+}
+
+/// The curves as CSV (header with names and units): one row per sample, with the cracks and
+/// intact bonds per group.
+inline std::string curves_csv(const UniaxialCompressionResult& r) {
+  std::string out = "step,time_s,axial_strain,axial_stress_pa,stress_bottom_pa,stress_top_pa,lateral_strain";
+  for (const std::string& g : r.group_names) out += ",cracks_" + g + ",bonds_" + g;
+  out += "\n";
+  char buf[64];
+  auto add = [&](double v) {
+    std::snprintf(buf, sizeof buf, ",%.10g", v);
+    out += buf;
+  };
+  for (const CompressionSample& s : r.samples) {
+    out += std::to_string(s.step);
+    add(s.time), add(s.axial_strain), add(s.axial_stress), add(s.stress_bottom), add(s.stress_top);
+    add(s.lateral_strain);
+    for (std::size_t g = 0; g < r.group_names.size(); ++g) {
+      std::size_t n = 0;
+      for (std::size_t m = 0; m < kCrackModes; ++m) n += s.cracks.at(g * kCrackModes + m);
+      out += "," + std::to_string(n) + "," + std::to_string(s.bonds.at(g));
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace sfrcdem::lab
