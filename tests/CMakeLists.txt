@@ -75,6 +75,22 @@ if(SFRCDEM_BUILD_EXAMPLES)
   add_test(NAME examples/build_specimen/unknown_key_is_named
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:build_specimen> "-DARGS=${example_work}/specimen_bad_key.json;--quiet"
             -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=matrix.porsity" -P ${run_example})
+  # The fibre tests with the study's fibre bond: V1 (E_fibre = 203 GPa within 3 %), the bond's
+  # 3500 MPa as the strength, and the study interface's pull-out ending in a fibre rupture.
+  add_test(NAME examples/fiber_tests/study_fibre_end_to_end
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:fiber_tests> "-DARGS=--out;${example_work}/fiber_tests;--quiet"
+            -DWORK_DIR=${example_work} -DRESULTS=${example_work}/fiber_tests/results.json
+            "-DFILES=${example_work}/fiber_tests/fiber_tension.csv;${example_work}/fiber_tests/pullout.csv"
+            "-DCHECKS=youngs_modulus_fiber_pa|gt|196.9e9;youngs_modulus_fiber_pa|lt|209.1e9;tensile_strength_fiber_pa|gt|3.49e9;tensile_strength_fiber_pa|lt|3.51e9;peak_pullout_load_n|gt|0;pullout.peak_load_n|le|2749;pullout.fiber_ruptured|is|ON"
+            -P ${run_example})
+  foreach(example compression calibrate fiber_tests)
+    file(WRITE ${example_work}/${example}_bad_key.json "{\"no_such_key\": 1}")
+    add_test(NAME examples/${example}/unknown_key_is_named
+      COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${example}> "-DARGS=${example_work}/${example}_bad_key.json;--quiet"
+              -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=no_such_key" -P ${run_example})
+    set_tests_properties(examples/${example}/unknown_key_is_named PROPERTIES LABELS examples)
+  endforeach()
+  set_tests_properties(examples/fiber_tests/study_fibre_end_to_end PROPERTIES LABELS examples)
   set_tests_properties(examples/shpb/negative_bar_length_is_named examples/shpb/unknown_group_table_is_named
                        examples/shpb/resume_without_checkpoint_is_named
                        examples/build_specimen/unknown_key_is_named PROPERTIES LABELS examples)
