@@ -76,33 +76,6 @@ const char* kDefaultConfig = R"json({
   }
 })json";
 
-const Json& object(const Json& j, const std::string& path, const std::string& key) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(path + "." + key + " is missing");
-  if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
-  return *it;
-}
-
-std::vector<std::string> names(const Json& j, const std::string& path) {
-  if (!j.is_array()) throw InputError(path + " must be an array of group names");
-  std::vector<std::string> out;
-  for (const Json& v : j) {
-    if (!v.is_string()) throw InputError(path + " must be an array of group names");
-    out.push_back(v.get<std::string>());
-  }
-  return out;
-}
-
-specimen::SpecimenGroups read_groups(const Json& j) {
-  if (j.is_string()) {
-    if (j.get<std::string>() != "study")
-      throw InputError("config.groups must be \"study\" or a group table object, got \"" + j.get<std::string>() + "\"");
-    return io::study_group_table();
-  }
-  if (!j.is_object()) throw InputError("config.groups must be \"study\" or a group table object");
-  return io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(j);
-}
-
 double number_or(const Json& j, const std::string& path, const char* key, double fallback) {
   return j.contains(key) ? io::number(j, path, key) : fallback;
 }
@@ -112,18 +85,18 @@ int run(const examples::Options& opt) {
   const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "groups"});
   io::require_keys(config, "config",
                    {"description", "specimen", "specimen_file", "groups", "stage", "start", "targets", "test"});
-  const specimen::SpecimenGroups base = read_groups(config.at("groups"));
+  const specimen::SpecimenGroups base = io::study_or_group_table(config.at("groups"), "config.groups");
 
-  const Json& st = object(config, "config", "stage");
+  const Json& st = examples::object(config, "config", "stage");
   io::require_keys(st, "config.stage", {"modulus_groups", "strength_groups", "stiffness_ratio_groups", "fit_stiffness_ratio"});
   lab::GroupScaling sel;
-  sel.modulus_groups = names(st.at("modulus_groups"), "config.stage.modulus_groups");
-  sel.strength_groups = names(st.at("strength_groups"), "config.stage.strength_groups");
-  sel.stiffness_ratio_groups = names(st.at("stiffness_ratio_groups"), "config.stage.stiffness_ratio_groups");
+  sel.modulus_groups = examples::names(st.at("modulus_groups"), "config.stage.modulus_groups");
+  sel.strength_groups = examples::names(st.at("strength_groups"), "config.stage.strength_groups");
+  sel.stiffness_ratio_groups = examples::names(st.at("stiffness_ratio_groups"), "config.stage.stiffness_ratio_groups");
   if (!st.at("fit_stiffness_ratio").is_boolean()) throw InputError("config.stage.fit_stiffness_ratio must be true or false");
   sel.set_stiffness_ratio = st.at("fit_stiffness_ratio").get<bool>();
 
-  const Json& tj = object(config, "config", "targets");
+  const Json& tj = examples::object(config, "config", "targets");
   io::require_keys(tj, "config.targets", {"youngs_modulus", "ucs", "poisson_ratio", "modulus_tolerance", "ucs_tolerance",
                                           "poisson_tolerance", "max_iterations", "stiffness_ratio_min", "stiffness_ratio_max"});
   lab::CalibrationTargets targets;
@@ -143,7 +116,7 @@ int run(const examples::Options& opt) {
     throw InputError("config.targets.poisson_ratio needs config.stage.fit_stiffness_ratio = true (or remove it)");
   targets.validate("config.targets.");
 
-  const Json& sj = object(config, "config", "start");
+  const Json& sj = examples::object(config, "config", "start");
   io::require_keys(sj, "config.start", {"modulus_factor", "strength_factor", "stiffness_ratio"});
   lab::MicroScaling start;
   start.modulus_factor = number_or(sj, "config.start", "modulus_factor", 1.0);
@@ -156,7 +129,7 @@ int run(const examples::Options& opt) {
   lab::UniaxialCompressionParams defaults;
   defaults.progress = false;
   const lab::UniaxialCompressionParams test =
-      lab::uniaxial_params_from_json(object(config, "config", "test"), "config.test", defaults);
+      lab::uniaxial_params_from_json(examples::object(config, "config", "test"), "config.test", defaults);
 
   // The specimen, built or loaded.
   const Json& file = config.at("specimen_file");
@@ -166,7 +139,7 @@ int run(const examples::Options& opt) {
   if (built) {
     specimen::BuildOptions b;
     b.progress = !opt.quiet;
-    s = specimen::build_specimen(specimen::spec_from_json(object(config, "config", "specimen")), b);
+    s = specimen::build_specimen(specimen::spec_from_json(examples::object(config, "config", "specimen")), b);
   } else {
     s = specimen::load_specimen(file.get<std::string>());
   }

@@ -80,45 +80,18 @@ const char* kDefaultConfig = R"json({
   }
 })json";
 
-const Json& object(const Json& j, const std::string& path, const std::string& key) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(path + "." + key + " is missing");
-  if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
-  return *it;
-}
-
-std::vector<std::string> names(const Json& j, const std::string& path) {
-  if (!j.is_array()) throw InputError(path + " must be an array of group names");
-  std::vector<std::string> out;
-  for (const Json& v : j) {
-    if (!v.is_string()) throw InputError(path + " must be an array of group names");
-    out.push_back(v.get<std::string>());
-  }
-  return out;
-}
-
-specimen::SpecimenGroups read_groups(const Json& j) {
-  if (j.is_string()) {
-    if (j.get<std::string>() != "study")
-      throw InputError("config.groups must be \"study\" or a group table object, got \"" + j.get<std::string>() + "\"");
-    return io::study_group_table();
-  }
-  if (!j.is_object()) throw InputError("config.groups must be \"study\" or a group table object");
-  return io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(j);
-}
-
 /// config.scaling applied to the table (stiffness_ratio 0: κ left as the table has it).
 specimen::SpecimenGroups apply_scaling(const specimen::SpecimenGroups& groups, const Json& j) {
   const std::string path = "config.scaling";
   io::require_keys(j, path, {"modulus_groups", "strength_groups", "stiffness_ratio_groups", "modulus_factor",
                              "strength_factor", "stiffness_ratio"});
   lab::GroupScaling sel;
-  sel.modulus_groups = j.contains("modulus_groups") ? names(j.at("modulus_groups"), path + ".modulus_groups")
+  sel.modulus_groups = j.contains("modulus_groups") ? examples::names(j.at("modulus_groups"), path + ".modulus_groups")
                                                     : std::vector<std::string>{};
-  sel.strength_groups = j.contains("strength_groups") ? names(j.at("strength_groups"), path + ".strength_groups")
+  sel.strength_groups = j.contains("strength_groups") ? examples::names(j.at("strength_groups"), path + ".strength_groups")
                                                       : std::vector<std::string>{};
   sel.stiffness_ratio_groups = j.contains("stiffness_ratio_groups")
-                                   ? names(j.at("stiffness_ratio_groups"), path + ".stiffness_ratio_groups")
+                                   ? examples::names(j.at("stiffness_ratio_groups"), path + ".stiffness_ratio_groups")
                                    : std::vector<std::string>{};
   lab::MicroScaling s;
   s.modulus_factor = j.contains("modulus_factor") ? io::number(j, path, "modulus_factor") : 1.0;
@@ -138,11 +111,12 @@ int run(const examples::Options& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "groups", "scaling"});
   io::require_keys(config, "config", {"description", "specimen", "specimen_file", "groups", "scaling", "test"});
-  const specimen::SpecimenGroups groups = apply_scaling(read_groups(config.at("groups")), object(config, "config", "scaling"));
+  const specimen::SpecimenGroups groups = apply_scaling(io::study_or_group_table(config.at("groups"), "config.groups"),
+                                                        examples::object(config, "config", "scaling"));
   lab::UniaxialCompressionParams defaults;
   defaults.progress = !opt.quiet;
   const lab::UniaxialCompressionParams test =
-      lab::uniaxial_params_from_json(object(config, "config", "test"), "config.test", defaults);
+      lab::uniaxial_params_from_json(examples::object(config, "config", "test"), "config.test", defaults);
 
   // 1. The specimen.
   const auto build_start = std::chrono::steady_clock::now();
@@ -153,7 +127,7 @@ int run(const examples::Options& opt) {
   if (built) {
     specimen::BuildOptions b;
     b.progress = !opt.quiet;
-    s = specimen::build_specimen(specimen::spec_from_json(object(config, "config", "specimen")), b);
+    s = specimen::build_specimen(specimen::spec_from_json(examples::object(config, "config", "specimen")), b);
   } else {
     s = specimen::load_specimen(file.get<std::string>());
   }

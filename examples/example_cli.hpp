@@ -12,6 +12,7 @@
 #include <iostream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <sfrcdem/core/error.hpp>
 #include <sfrcdem/io/json_params.hpp>
@@ -84,6 +85,25 @@ inline io::Json read_config(const char* default_config, const std::string& path,
   for (const char* key : replaced_whole)
     if (user.contains(key)) config[key] = user[key];
   return config;
+}
+
+/// j[key] as an object, or an InputError naming path.key.
+inline const io::Json& object(const io::Json& j, const std::string& path, const std::string& key) {
+  const auto it = j.find(key);
+  if (it == j.end()) throw InputError(path + "." + key + " is missing");
+  if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
+  return *it;
+}
+
+/// A JSON array of group names.
+inline std::vector<std::string> names(const io::Json& j, const std::string& path) {
+  if (!j.is_array()) throw InputError(path + " must be an array of group names");
+  std::vector<std::string> out;
+  for (const io::Json& v : j) {
+    if (!v.is_string()) throw InputError(path + " must be an array of group names");
+    out.push_back(v.get<std::string>());
+  }
+  return out;
 }
 
 /// main() of an example: parses the arguments, prints the default config when asked, runs

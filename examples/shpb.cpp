@@ -127,13 +127,6 @@ int whole(const Json& j, const std::string& path, const std::string& key, int mi
   require(v >= min && v == std::floor(v) && v < 1e9, path + "." + key, "a whole number >= " + std::to_string(min), v);
   return static_cast<int>(v);
 }
-const Json& object(const Json& j, const std::string& path, const std::string& key) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(path + "." + key + " is missing");
-  if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
-  return *it;
-}
-
 struct BarConfig {
   shpb::BarParams bar;
   double gauge = -1.0;
@@ -235,7 +228,7 @@ SpecimenSource make_specimen(const Json& config, bool progress) {
   if (!file.get<std::string>().empty()) {
     out.specimen = specimen::load_specimen(file.get<std::string>());
   } else {
-    const specimen::SpecimenSpec spec = specimen::spec_from_json(object(config, "config", "specimen"));
+    const specimen::SpecimenSpec spec = specimen::spec_from_json(examples::object(config, "config", "specimen"));
     specimen::BuildOptions build;
     build.progress = progress;
     out.specimen = specimen::build_specimen(spec, build);
@@ -243,16 +236,6 @@ SpecimenSource make_specimen(const Json& config, bool progress) {
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
-}
-
-specimen::SpecimenGroups read_groups(const Json& j) {
-  if (j.is_string()) {
-    if (j.get<std::string>() != "study")
-      throw InputError("config.groups must be \"study\" or a group table object, got \"" + j.get<std::string>() + "\"");
-    return io::study_group_table();
-  }
-  if (!j.is_object()) throw InputError("config.groups must be \"study\" or a group table object");
-  return io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(j);
 }
 
 /// The nominal section of the specimen across its axis (z) [m²].
@@ -303,18 +286,18 @@ int run(const examples::Options& opt) {
   io::require_keys(config, "config",
                    {"description", "specimen", "specimen_file", "groups", "platen_contact", "incident_bar", "transmitted_bar",
                     "source", "time_step_safety", "specimen_duration_s", "static_strength_pa", "record_stride"});
-  specimen::SpecimenGroups groups = read_groups(config.at("groups"));
-  const auto platen_law = io::params_from_json<contact::LinearParams>(object(config, "config", "platen_contact"),
+  specimen::SpecimenGroups groups = io::study_or_group_table(config.at("groups"), "config.groups");
+  const auto platen_law = io::params_from_json<contact::LinearParams>(examples::object(config, "config", "platen_contact"),
                                                                       "config.platen_contact");
-  const BarConfig ib = read_bar(object(config, "config", "incident_bar"), "config.incident_bar", false);
-  const BarConfig tb = read_bar(object(config, "config", "transmitted_bar"), "config.transmitted_bar", true);
+  const BarConfig ib = read_bar(examples::object(config, "config", "incident_bar"), "config.incident_bar", false);
+  const BarConfig tb = read_bar(examples::object(config, "config", "transmitted_bar"), "config.transmitted_bar", true);
   shpb::SplitHopkinsonBarParams sp;
   sp.incident_bar = ib.bar;
   sp.transmitted_bar = tb.bar;
   sp.incident_gauge_position = ib.gauge;
   sp.transmitted_gauge_position = tb.gauge;
   sp.quiet_transmitted_end = tb.quiet;
-  sp.source = read_source(object(config, "config", "source"), "config.source", ib.bar);
+  sp.source = read_source(examples::object(config, "config", "source"), "config.source", ib.bar);
   sp.axis = Vec3::UnitZ();  // the mould's axis
   sp.time_step_safety = io::number(config, "config", "time_step_safety");
   sp.specimen_duration = io::number(config, "config", "specimen_duration_s");

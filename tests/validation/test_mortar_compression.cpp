@@ -32,7 +32,8 @@ specimen::Specimen mortar(double diameter, double height, double porosity) {
 }  // namespace
 
 TEST_CASE("validation compression: V20 and V19 on a 20 x 40 mm mortar cylinder") {
-  const specimen::Specimen s = mortar(0.020, 0.040, 0.42);
+  // 0.42 left this mould unjammed (packing pressure ~0; equilibration stalled at a ratio of 0.07).
+  const specimen::Specimen s = mortar(0.020, 0.040, 0.40);
   const specimen::SpecimenGroups weak = lab::scale_group_strengths(io::study_group_table(), {"matrix-matrix"}, 0.1);
   lab::UniaxialCompressionParams p;
   p.axial_strain_rate = 6.25;  // as the small tests' 0.125 m/s on 20 mm

@@ -304,4 +304,18 @@ inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::S
   return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(study_group_table_json());
 }
 
+/// A config's group table over [Linear, LinearParallelBond, SoftBond]: the string "study" for
+/// study_group_table(), or a table object in the form group_table_from_json reads. `path` names
+/// the config key in errors.
+inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::SoftBond> study_or_group_table(
+    const Json& j, const std::string& path) {
+  if (j.is_string()) {
+    if (j.get<std::string>() != "study")
+      throw InputError(path + " must be \"study\" or a group table object, got \"" + j.get<std::string>() + "\"");
+    return study_group_table();
+  }
+  if (!j.is_object()) throw InputError(path + " must be \"study\" or a group table object");
+  return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(j);
+}
+
 }  // namespace sfrcdem::io
