@@ -350,6 +350,7 @@ class SplitHopkinsonBar {
           transmitted_platen().detach();
           phase_ = Phase::tail;
           bars_end_ = t + tail_;
+          t_ref = t, wall_ref = std::chrono::steady_clock::now();
         }
       } else if (t >= bars_end_ - 0.5 * dt) {
         break;
