@@ -5,24 +5,12 @@
 #include <string>
 
 #include "support/approx.hpp"
+#include "support/errors.hpp"
 #include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/lab/fiber_tension.hpp"
 
 using namespace sfrcdem;
 using namespace sfrcdem::testing;
-
-namespace {
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
-}  // namespace
 
 TEST_CASE("bad fibre tension parameters give an InputError naming the field") {
   const contact::LinearParallelBondParams bond = lab::group_bond_params(io::study_group_table());

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "support/approx.hpp"
+#include "support/errors.hpp"
 #include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/lab/pullout.hpp"
 
@@ -14,16 +15,6 @@ using namespace sfrcdem;
 using namespace sfrcdem::testing;
 
 namespace {
-template <class F>
-std::string input_error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 std::string validate_with(void (*change)(lab::PullOutParams&)) {
   lab::PullOutParams p;
   change(p);
