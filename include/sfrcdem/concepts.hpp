@@ -4,6 +4,7 @@
 #include <concepts>
 #include <string_view>
 
+#include "sfrcdem/contact/bond_geometry.hpp"
 #include "sfrcdem/contact/contact_geometry.hpp"
 
 namespace sfrcdem {
@@ -22,7 +23,20 @@ concept ContactLaw = requires(const typename L::Params& p, const contact::Contac
   { L::keeps_contact(p, g, cs) } -> std::convertible_to<bool>;
   { L::strain_energy(p, cs) } -> std::convertible_to<double>;
   { L::stiffness(p, cs) } -> std::same_as<contact::ContactStiffness>;
+  { L::elastic_force(p, cs) } -> std::same_as<contact::ContactForce>;
 };
+
+/// A contact law that can carry a bond: installed by the engine (install_bond) in one of the
+/// BondInstall modes, created unbonded when its group meets a new pair, and asked whether the
+/// bond still holds (bond counts, residual-contact ratio).
+template <class L>
+concept BondedContactLaw = ContactLaw<L> && L::bonded &&
+    requires(const typename L::Params& p, const contact::ContactGeometry& g, typename L::State& s,
+             const typename L::State& cs, contact::BondInstall how) {
+      { L::initialize(p, g, s, how) };
+      { L::initialize_unbonded(p, g, s) };
+      { L::is_bonded(cs) } -> std::convertible_to<bool>;
+    };
 
 /// The integrator split of mesa_pd: kick/drift before the forces, kick after.
 template <class I, class Store>

@@ -15,6 +15,7 @@
 #include "sfrcdem/contact/soft_bond.hpp"
 #include "sfrcdem/observe/crack_log.hpp"
 #include "sfrcdem/observe/energy_ledger.hpp"
+#include "sfrcdem/observe/mean_stress.hpp"
 #include "sfrcdem/simulation.hpp"
 #include "sfrcdem/shpb/shpb.hpp"
 #include "sfrcdem/boundary/bar_interface.hpp"

@@ -42,6 +42,10 @@ struct SimulationOptions {
   double time_step_safety = 0.8;       ///< f in dt ≤ f·dt_crit (MODEL.md §4.5) [-]
   bool check_time_step = true;         ///< re-check dt against the estimate at every rebuild
   bool progress = false;               ///< progress lines on stderr in run()
+  /// How install_bond(s) treat the overlap a contact already has (contact::BondInstall): PFC's
+  /// bond_only keeps the packing's forces in the linear parts, stress_free starts every bonded
+  /// contact at zero force (specimen::make_simulation's choice; docs/contact_laws.md).
+  contact::BondInstall bond_install = contact::BondInstall::bond_only;
 };
 
 /// Result of the critical time-step estimate.
@@ -105,6 +109,15 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   const typename L::Params& params_of(std::size_t c) const {
     constexpr std::size_t I = core::law_index<L, Laws...>();
     return groups_.template params<I>()[std::get<I>(contacts_).params[c]];
+  }
+  /// Calls f.template operator()<L>(contact list, parameter sets) for every law L, in law order
+  /// (observers that read every contact: stress, force field).
+  template <class F>
+  void visit_contact_lists(F&& f) const {
+    for_each_law([&]<std::size_t I>() {
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      f.template operator()<L>(std::get<I>(contacts_), groups_.template params<I>());
+    });
   }
   const neighbor::VerletList& neighbors() const { return neighbors_; }
   const observe::CrackLog& cracks() const { return cracks_; }
@@ -435,8 +448,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     dispatch_law(choice.law, [&]<std::size_t I>() {
       using L = std::tuple_element_t<I, std::tuple<Laws...>>;
       if constexpr (L::bonded) {
+        static_assert(BondedContactLaw<L>, "a law with bonded = true must satisfy sfrcdem::BondedContactLaw");
         typename L::State s;
-        L::initialize(groups_.template params<I>()[choice.params], g, s);
+        L::initialize(groups_.template params<I>()[choice.params], g, s, options_.bond_install);
         const std::size_t c = std::get<I>(contacts_).add(a, b, group, choice.params, slot, s);
         if (slot != neighbor::kNoSlot) pair_contact_[slot] = encode(I, c);
       } else {
@@ -586,7 +600,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       const auto& params = groups_.template params<I>()[choice.params];
       typename L::State s;
       // A bonded law's contact made by touching is unbonded (PFC pb_state 0).
-      if constexpr (requires { L::initialize_unbonded(params, g, s); }) L::initialize_unbonded(params, g, s);
+      if constexpr (L::bonded) L::initialize_unbonded(params, g, s);
       else L::initialize(params, g, s);
       if (!L::keeps_contact(params, g, s)) return;
       auto& cl = std::get<I>(contacts_);

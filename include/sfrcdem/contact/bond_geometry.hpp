@@ -51,6 +51,18 @@ enum class BondStatus : std::uint8_t {
   broken_softening = 5  ///< soft bond removed at the end of its softening branch
 };
 
+/// How a bond is installed on a contact whose linear part may already be compressed (the
+/// overlaps a packing leaves behind). docs/contact_laws.md §"Installing bonds".
+enum class BondInstall : std::uint8_t {
+  /// PFC's `bond` command: the bond starts at zero force, the linear part keeps carrying k_n·δ
+  /// of the overlap it already has, so a packing's contact forces stay locked into the specimen.
+  bond_only = 0,
+  /// The whole contact starts at zero force: the linear part takes the installed overlap as its
+  /// reference (it is switched to incremental normal update from zero, PFC lin_mode 1, which
+  /// the soft bond does by itself), so the bonded specimen carries no locked-in stress.
+  stress_free = 1
+};
+
 /// Why a bond was removed. `tension` and `softening_exhausted` are both tensile cracks (PFC
 /// reports mode 1 for both); the distinction tells a brittle break from a ductile one.
 enum class BreakMode : std::uint8_t { none = 0, tension = 1, shear = 2, softening_exhausted = 3 };

@@ -78,6 +78,10 @@ struct LinearState {
   double cn = 0.0, cs = 0.0;            ///< dashpot coefficients [N·s/m]
   bool active = false;                  ///< the springs were engaged on the last step
   bool slipping = false;
+  /// Normal force updated incrementally whatever the group's normal_update_mode: set when a
+  /// bond is installed stress free (BondInstall::stress_free), so the installed overlap is the
+  /// zero-force reference; kept for the life of the contact.
+  bool incremental = false;
 };
 
 namespace linear_detail {
@@ -106,6 +110,7 @@ struct LinearPart {
     s.normal_force = 0.0;
     s.active = false;
     s.slipping = false;
+    s.incremental = false;
   }
 
   /// Springs engaged iff the notional surfaces touch (g_s = g_c − g_r ≤ 0).
@@ -133,7 +138,7 @@ struct LinearPart {
       if (corr < 0.0 || corr > 1.0) corr = 1.0;
     }
     const double fn_old = s.normal_force;
-    double fn = p.normal_update_mode == 0 ? s.kn * overlap : fn_old - corr * s.kn * dd_n;
+    double fn = p.normal_update_mode == 0 && !s.incremental ? s.kn * overlap : fn_old - corr * s.kn * dd_n;
     fn = std::max(0.0, fn);
 
     Vec3 shear = shear_old - corr * s.ks * dd_s;
@@ -190,6 +195,11 @@ struct LinearPart {
     return e;
   }
 
+  /// The spring force on piece 2 that the state holds (dashpot excluded), in the last step's frame.
+  static Vec3 elastic_force(const LinearState& s) {
+    return s.active ? (s.normal_force * s.normal + s.shear_force).eval() : Vec3::Zero().eval();
+  }
+
   static ContactStiffness stiffness(const LinearParams& p, const LinearState& s) {
     const double kn = linear_detail::effective_stiffness(s.kn, p.normal_damping_ratio);
     const double ks = linear_detail::effective_stiffness(s.ks, p.shear_damping_ratio);
@@ -216,6 +226,8 @@ struct Linear {
     LinearPart::release(s, g, t);
   }
   static double strain_energy(const Params&, const State& s) { return LinearPart::strain_energy(s); }
+  /// Spring force and moment on piece 2 held by the state, dashpots excluded (stress, force field).
+  static ContactForce elastic_force(const Params&, const State& s) { return {LinearPart::elastic_force(s), Vec3::Zero()}; }
   static ContactStiffness stiffness(const Params& p, const State& s) { return LinearPart::stiffness(p, s); }
 };
 

@@ -9,7 +9,9 @@
 // J = 2I. Bond stiffness [Pa/m] given (k̄n, k̄s) or from the bond deformability method:
 // k̄n = Ē*/L, k̄s = k̄n/κ̄*, L = R1 + R2 (ball–ball) or R1 (ball–wall).
 // Creation (initialize): bond force and moment zero at that configuration (stress free), so a
-// bond may bridge a gap. The linear part is not touched by bonding: it engages iff g_s ≤ 0.
+// bond may bridge a gap. The linear part engages iff g_s ≤ 0; by default (BondInstall::bond_only,
+// PFC) bonding leaves it as it is, so it keeps k_n·δ of an existing overlap; with
+// BondInstall::stress_free it restarts at zero force there and updates incrementally.
 // Update per step, after carrying the stored shear force and bending moment into the current
 // contact plane (contact_frame.hpp; the twist part follows the normal by construction):
 //   F̄n ← F̄n − k̄n·A·Δd_n        F̄s ← rot(F̄s) − k̄s·A·Δd_s          (F̄n compressive positive)
@@ -109,10 +111,18 @@ struct LinearParallelBond {
   using State = LinearParallelBondState;
   static constexpr bool bonded = true;
 
-  /// Installs a bond at the current configuration (PFC `bond` method): stress free, status bonded.
-  static void initialize(const Params& p, const ContactGeometry& g, State& s) {
+  /// Installs a bond at the current configuration (PFC `bond` method): the bond starts at zero
+  /// force, status bonded. With BondInstall::stress_free the linear part also starts at zero
+  /// force at the installed overlap (incremental normal update from here on), so the whole
+  /// contact is stress free; with bond_only it carries k_n·δ of the overlap it has.
+  static void initialize(const Params& p, const ContactGeometry& g, State& s,
+                         BondInstall how = BondInstall::bond_only) {
     initialize_unbonded(p, g, s);
     s.status = BondStatus::bonded;
+    if (how == BondInstall::stress_free) {
+      s.linear.incremental = true;
+      s.linear.active = LinearPart::engaged(p, g);  // engaged at zero force: no onset this step
+    }
   }
 
   /// A contact of this law that was never bonded (PFC pb_state 0): only the linear part acts.
@@ -161,6 +171,16 @@ struct LinearParallelBond {
   /// Linear strain energy + bond strain energy (MODEL.md §1.5, §2.7) [J].
   static double strain_energy(const Params&, const State& s) {
     return LinearPart::strain_energy(s.linear) + bond_strain_energy(s);
+  }
+
+  /// Spring force and moment on piece 2 held by the state (linear part + bond), dashpots excluded.
+  static ContactForce elastic_force(const Params&, const State& s) {
+    ContactForce out{LinearPart::elastic_force(s.linear), Vec3::Zero()};
+    if (s.status == BondStatus::bonded) {
+      out.force += s.bond_normal_force * s.linear.normal + s.bond_shear_force;
+      out.moment = s.bond_twisting_moment * s.linear.normal + s.bond_bending_moment;
+    }
+    return out;
   }
 
   /// The bond part alone (PFC energy-pbstrain) [J].

@@ -158,8 +158,9 @@ struct SoftBond {
   using State = SoftBondState;
   static constexpr bool bonded = true;
 
-  /// Installs a bond at the current configuration (PFC `bond` method): stress free.
-  static void initialize(const Params& p, const ContactGeometry& g, State& s) {
+  /// Installs a bond at the current configuration (PFC `bond` method): stress free. The bond's
+  /// springs are the contact's, so both BondInstall modes start the whole contact at zero force.
+  static void initialize(const Params& p, const ContactGeometry& g, State& s, BondInstall = BondInstall::bond_only) {
     initialize_unbonded(p, g, s);
     s.status = BondStatus::bonded;
   }
@@ -212,6 +213,15 @@ struct SoftBond {
   static double strain_energy(const Params&, const State& s) {
     if (is_bonded(s)) return bonded_energy(s, s.normal_force, s.shear_force, s.twisting_moment, s.bending_moment, s.damage);
     return LinearPart::strain_energy(s.linear) + moment_energy(s, s.twisting_moment, s.bending_moment);
+  }
+
+  /// Spring force and moment on piece 2 held by the state (softened while damaged), dashpots excluded.
+  static ContactForce elastic_force(const Params&, const State& s) {
+    const Vec3& n = s.linear.normal;
+    if (is_bonded(s))
+      return {damaged_normal(s.normal_force, s.damage) * n + s.shear_force,
+              s.twisting_moment * n + (1.0 - s.damage) * s.bending_moment};
+    return {LinearPart::elastic_force(s.linear), s.twisting_moment * n + s.bending_moment};
   }
 
   static ContactStiffness stiffness(const Params& p, const State& s) {

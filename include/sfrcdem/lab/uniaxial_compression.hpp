@@ -66,6 +66,7 @@
 #include "sfrcdem/integrator/central_difference.hpp"
 #include "sfrcdem/io/json_params.hpp"
 #include "sfrcdem/lab/lab_common.hpp"
+#include "sfrcdem/observe/mean_stress.hpp"
 #include "sfrcdem/observe/energy_ledger.hpp"
 #include "sfrcdem/observe/progress.hpp"
 #include "sfrcdem/specimen/specimen.hpp"
@@ -195,12 +196,23 @@ struct UniaxialCompressionResult {
   double time_step = 0.0;             ///< last dt [s]
   std::uint64_t steps = 0;            ///< loading steps
   std::uint64_t relax_steps = 0;      ///< seating-stage steps before them
+  /// Mean (Love–Weber) pressure of the bonded specimen after its first step, before any load:
+  /// the stress its bonding left locked in (observe::mean_pressure over A0·H0) [Pa]
+  double locked_in_stress = std::numeric_limits<double>::quiet_NaN();
+  /// Bonds broken (all groups) by the first sample with σ_a ≥ 10 % of the UCS, seating included [-]
+  std::size_t bonds_broken_before_10_percent_of_peak = 0;
   double seating_stress_bottom = 0.0; ///< platen stresses at the end of the seating stage [Pa]
   double seating_stress_top = 0.0;
   std::size_t particles = 0;
   std::size_t lateral_gauge_particles = 0;
   double wall_seconds = 0.0;
 
+  /// Intact bonds of all groups before loading.
+  std::size_t bonds_total() const {
+    std::size_t n = 0;
+    for (std::size_t b : bonds_initial) n += b;
+    return n;
+  }
   std::size_t group_index(const std::string& name) const {
     for (std::size_t g = 0; g < group_names.size(); ++g)
       if (group_names[g] == name) return g;
@@ -316,6 +328,7 @@ class UniaxialCompression {
     auto advance = [&] {
       sim_.step(dt);
       ++step;
+      if (step == 1) r.locked_in_stress = observe::mean_pressure(sim_, area_ * h0_);
       if (step == 1 || step % static_cast<std::uint64_t>(params_.time_step_check_interval) == 0) {
         const double est = params_.time_step_safety * sim_.critical_time_step().critical;
         if (est < dt || step == 1) dt = est;
@@ -482,6 +495,12 @@ class UniaxialCompression {
       r.modulus_fit_r2 = fs.r2;
       r.poisson_ratio = fl.slope;
     }
+    for (const CompressionSample& c : S)
+      if (c.axial_stress >= 0.1 * r.ucs) {
+        r.bonds_broken_before_10_percent_of_peak = 0;
+        for (std::size_t n : c.cracks) r.bonds_broken_before_10_percent_of_peak += n;
+        break;
+      }
     // ITZ broken fraction at itz_strain.
     std::size_t g = r.group_names.size();
     for (std::size_t k = 0; k < r.group_names.size(); ++k)
@@ -558,6 +577,14 @@ inline io::Json to_json(const UniaxialCompressionResult& r, bool with_curves = t
             {"youngs_modulus_definition", "least-squares slope of stress on axial strain, pre-peak samples with stress in "
                                           "[window_low, window_high] x UCS"},
             {"poisson_ratio", num(r.poisson_ratio)},
+            {"locked_in_stress_pa", num(r.locked_in_stress)},
+            {"locked_in_stress_definition", "mean Love-Weber pressure of the bonded specimen after its first step, before "
+                                            "any load (contacts' elastic forces, volume A0 H0)"},
+            {"bonds_broken_before_10_percent_of_peak", r.bonds_broken_before_10_percent_of_peak},
+            {"bonds_initial_total", r.bonds_total()},
+            {"bonds_broken_before_10_percent_of_peak_fraction",
+             r.bonds_total() ? static_cast<double>(r.bonds_broken_before_10_percent_of_peak) / static_cast<double>(r.bonds_total())
+                             : 0.0},
             {"poisson_ratio_definition", "least-squares slope of lateral strain (mid-height outer shell, extension "
                                          "positive) on axial strain (compression positive), same window"},
             {"modulus_fit_r2", num(r.modulus_fit_r2)},

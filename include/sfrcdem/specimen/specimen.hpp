@@ -136,7 +136,8 @@ using SpecimenSimulation = Simulation<SpecimenLaws, Integ, Boundaries...>;
 /// installed with the bonded law of its group (stress free at the stored configuration). The
 /// neighbour skin is set to cover the widest bond gap, so each bond finds its list slot.
 template <class Integ, class... Boundaries>
-SpecimenSimulation<Integ, Boundaries...> make_simulation(const Specimen& s, SpecimenGroups groups, Integ integrator,
+SpecimenSimulation<Integ, Boundaries...> make_simulation(const Specimen& s, SpecimenGroups groups,
+                                                         contact::BondInstall install, Integ integrator,
                                                          Boundaries... boundaries) {
   const std::vector<std::string>& want = phase_names();
   if (groups.phase_names() != want)
@@ -150,11 +151,23 @@ SpecimenSimulation<Integ, Boundaries...> make_simulation(const Specimen& s, Spec
   for (const BondPair& b : s.bonds)
     widest = std::max(widest, (p.position(b.a) - p.position(b.b)).norm() - p.radius[b.a] - p.radius[b.b]);
   sim.options().skin = std::max({sim.options().skin, 1.1 * widest, 0.1 * r_min});
+  sim.options().bond_install = install;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   pairs.reserve(s.bonds.size());
   for (const BondPair& b : s.bonds) pairs.emplace_back(b.a, b.b);
   sim.install_bonds(pairs);
   return sim;
+}
+
+/// make_simulation with every bond installed stress free (contact::BondInstall::stress_free):
+/// the forces the packing's overlaps hold are not carried into the bonded specimen, which is
+/// what a lab test of the built specimen needs (docs/contact_laws.md, "Installing bonds").
+template <class Integ, class... Boundaries>
+  requires(!std::same_as<Integ, contact::BondInstall>)
+SpecimenSimulation<Integ, Boundaries...> make_simulation(const Specimen& s, SpecimenGroups groups, Integ integrator,
+                                                         Boundaries... boundaries) {
+  return make_simulation(s, std::move(groups), contact::BondInstall::stress_free, std::move(integrator),
+                         std::move(boundaries)...);
 }
 
 /// The same with the study's contact groups (SEED-SUMMARY Table 1–3, io/group_table_json.hpp).
@@ -234,6 +247,9 @@ inline SpecimenReport report_from_json(const io::Json& j) {
     r.equilibration_steps = j.at("equilibration_steps").get<std::uint64_t>();
     r.equilibration_time_step = j.at("equilibration_time_step_s").get<double>();
     r.packing_iterations = j.at("packing_iterations").get<std::size_t>();
+    // Absent in specimens saved before the aggregate growth existed.
+    r.aggregate_growth_iterations = j.value("aggregate_growth_iterations", std::size_t{0});
+    r.aggregate_growth_contacts = j.value("aggregate_growth_contacts", std::size_t{0});
     r.packing_max_overlap = j.at("packing_max_overlap_ratio").get<double>();
     r.packing_pressure = j.at("packing_pressure_pa").get<double>();
     r.packing_force_ratio = j.at("packing_force_ratio").get<double>();
