@@ -303,3 +303,117 @@ TEST_CASE("builder: fractions that cannot be placed give a clear error") {
     CHECK(m.find("fraction placed") != std::string::npos);
   }
 }
+
+// ---- aggregate growth (aggregate.placement_scale < 1) -------------------------------------------
+
+namespace {
+
+/// 40 % of 4–6.3 mm aggregates in a 20 mm × 40 mm cylinder (random placement at full size stalls
+/// well below that), with 0 or 3 % of 12 mm fibres placed first; trimmed templates and fills.
+SpecimenSpec growth_spec(double fiber_fraction, double placement_scale) {
+  Json j = Json::parse(R"({
+    "seed": 7,
+    "domain": {"shape": "cylinder", "diameter": 0.02, "height": 0.04},
+    "aggregate": {"volume_fraction": 0.40, "sieve_curve": [[0.004, 0], [0.0063, 100]],
+                  "templates": {"template_count": 3}, "pebble_fill": {"max_pebbles": 80}},
+    "fiber": {"balls_per_fiber": 12, "placement": "before_aggregates"}
+  })");
+  j["fiber"]["volume_fraction"] = fiber_fraction;
+  j["aggregate"]["placement_scale"] = placement_scale;
+  return spec_from_json(j);
+}
+
+/// Steps 1–3 (templates, fibres first, aggregates placed small and grown, settling).
+SpecimenBuilder grown_inclusions(const SpecimenSpec& spec) {
+  SpecimenBuilder b(spec);
+  b.prepare_templates();
+  b.place_fibers();
+  b.place_aggregates();
+  b.settle_inclusions();
+  return b;
+}
+
+/// Aggregate pairs whose polyhedra intersect (exact separating-axis test) and the least separation.
+std::pair<std::size_t, double> polyhedron_overlaps(const SpecimenBuilder& b) {
+  std::size_t overlaps = 0;
+  double least = 1e300;
+  const auto& a = b.aggregates();
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = i + 1; j < a.size(); ++j) {
+      if ((a[i].shape.center - a[j].shape.center).norm() >= a[i].shape.bounding_radius + a[j].shape.bounding_radius) continue;
+      const double sep = builder_detail::separation(a[i].shape, a[j].shape);
+      least = std::min(least, sep);
+      if (sep < 0) ++overlaps;
+    }
+  return {overlaps, least};
+}
+
+void check_grown(const SpecimenBuilder& b, double fiber_fraction) {
+  const SpecimenSpec& s = b.spec();
+  const double V = s.domain.volume();
+  double v_agg = 0.0;
+  for (const auto& g : b.aggregates()) v_agg += g.union_volume;
+  const auto [overlaps, least] = polyhedron_overlaps(b);
+  MESSAGE("aggregates " << b.aggregates().size() << ": fraction " << v_agg / V << ", least polyhedron separation "
+                        << least << " m; fibres " << b.fibers().size() << ", deleted " << b.report().fibers_deleted
+                        << "; growth " << b.report().aggregate_growth_iterations << " iterations, "
+                        << b.report().aggregate_growth_contacts << " margin contacts left");
+  CHECK(std::abs(v_agg / V - 0.40) <= 0.002);
+  CHECK(overlaps == 0);
+  // Every aggregate grew to its full sieve size (within the curve) and stays in the mould.
+  for (const auto& g : b.aggregates()) {
+    CHECK(g.placement.sieve_size >= 0.004 * (1 - 1e-12));
+    CHECK(g.placement.sieve_size <= 0.0063 * (1 + 1e-12));
+    for (const Vec3& v : g.shape.vertices) {
+      CHECK(std::hypot(v.x(), v.y()) <= 0.01 + 1e-9);
+      CHECK(v.z() >= -1e-9);
+      CHECK(v.z() <= 0.04 + 1e-9);
+    }
+  }
+  // Fibres: on target (within one fibre), none inside an aggregate, none deleted.
+  const double per_fiber = s.fiber.fiber_volume() / V;
+  CHECK(std::abs(static_cast<double>(b.fibers().size()) * per_fiber - fiber_fraction) <= per_fiber);
+  CHECK(b.report().fibers_deleted == 0);
+  for (const auto& f : b.fibers())
+    for (const Vec3& c : f.balls)
+      for (const auto& g : b.aggregates()) CHECK(g.shape.max_plane_distance(c) > 0.0);
+}
+
+}  // namespace
+
+TEST_CASE("builder: aggregates grown from a reduced placement reach 0.40 (no fibres)") {
+  const SpecimenBuilder b = grown_inclusions(growth_spec(0.0, 0.8));
+  check_grown(b, 0.0);
+  // Same spec, same aggregates, bit for bit (no random choice in the growth).
+  const SpecimenBuilder again = grown_inclusions(growth_spec(0.0, 0.8));
+  REQUIRE(again.aggregates().size() == b.aggregates().size());
+  for (std::size_t k = 0; k < b.aggregates().size(); ++k) {
+    CHECK(again.aggregates()[k].placement.position == b.aggregates()[k].placement.position);
+    CHECK(again.aggregates()[k].placement.orientation.coeffs() == b.aggregates()[k].placement.orientation.coeffs());
+  }
+}
+
+TEST_CASE("builder: aggregates grown from a reduced placement reach 0.40 around 3 % fibres") {
+  check_grown(grown_inclusions(growth_spec(0.03, 0.6)), 0.03);
+}
+
+TEST_CASE("builder: without growth the same 0.40 cannot be placed; a bad placement_scale is named") {
+  SpecimenSpec s = growth_spec(0.0, 1.0);
+  s.aggregate.max_attempts = 2000;
+  SpecimenBuilder b(s);
+  b.prepare_templates();
+  CHECK_THROWS_AS(b.place_aggregates(), InputError);
+  Json j = to_json(growth_spec(0.0, 0.8));
+  j["aggregate"]["placement_scale"] = 0.3;
+  try {
+    (void)spec_from_json(j);
+    FAIL("expected an InputError");
+  } catch (const InputError& e) {
+    CHECK(std::string(e.what()).find("aggregate.placement_scale") != std::string::npos);
+  }
+  j["aggregate"]["placement_scale"] = 0.8;
+  j["aggregate"]["growth_stages"] = 0;
+  CHECK_THROWS_WITH_AS((void)spec_from_json(j), doctest::Contains("aggregate.growth_stages"), InputError);
+  j["aggregate"]["growth_stages"] = 10;
+  CHECK(spec_from_json(j).aggregate.placement_scale == 0.8);
+}

@@ -6,6 +6,9 @@
 //      one fits: inside the mould (vertices and pebbles), and separated from every placed
 //      aggregate by at least min_gap along some separating axis of the exact convex-polyhedron
 //      test (face normals of both, then cross products of edge pairs; bounding-sphere grid first).
+//      With aggregate.placement_scale s < 1 they are placed at s × their size and then grown to
+//      full size in stages of the static relaxation of step 4 (grow_aggregates): compaction past
+//      the ~0.33 where random placement stalls in the study's mould.
 //   2. Fibres. N_f = round(φ_f V / V_fibre). Each gets a direction from the spec's distribution
 //      (isotropic or axial von Mises–Fisher) and a roll, then random positions until it fits: all
 //      balls inside the mould, no ball centre inside an aggregate polyhedron, and at most
@@ -527,17 +530,21 @@ class StaticPacker {
   /// Between two clumps with margins, contacts act `margin_a + margin_b` before their pebbles touch:
   /// an aggregate's polyhedron reaches up to its surface gap outside its pebbles, so this keeps
   /// the polyhedra apart.
-  void add_clump(const core::ClumpTemplate& t, const Vec3& x, const Quat& q, bool held = false, double margin = 0.0) {
+  /// A growing clump (`grows`) has its pebble offsets, radii and margin scaled by the clump scale
+  /// (set_clump_scale) about its centre of mass: t is its full size.
+  void add_clump(const core::ClumpTemplate& t, const Vec3& x, const Quat& q, bool held = false, double margin = 0.0,
+                 bool grows = false) {
     Body b;
     b.x = x, b.q = q, b.mass = t.properties.mass, b.inertia = t.principal.moments, b.rigid = true, b.held = held;
     b.margin = margin;
+    b.grows = grows;
     margin_max_ = std::max(margin_max_, margin);
     b.first = static_cast<std::uint32_t>(sphere_body_.size());
     b.count = static_cast<std::uint32_t>(t.offsets.size());
     for (std::size_t k = 0; k < t.offsets.size(); ++k) {
       offset_.push_back(t.offsets[k]);
       r0_.push_back(t.radii[k]);
-      scaled_.push_back(0);
+      scaled_.push_back(grows ? 2 : 0);
       sphere_body_.push_back(static_cast<std::uint32_t>(bodies_.size()));
     }
     bodies_.push_back(b);
@@ -567,8 +574,18 @@ class StaticPacker {
     s_ = s;
     r_ = r0_;
     for (std::size_t k = 0; k < r_.size(); ++k)
-      if (scaled_[k]) r_[k] *= s;
+      if (scaled_[k] == 1) r_[k] *= s;
+      else if (scaled_[k] == 2) r_[k] *= g_;
   }
+  /// Scales the growing clumps (add_clump) to g × their full size; the lists are rebuilt.
+  void set_clump_scale(double g) {
+    g_ = g;
+    set_scale(s_);
+    listed_ = false;
+  }
+  /// With wall margins, a clump's margin acts against the walls too, not only against clumps
+  /// with margins of their own (add_clump).
+  void set_wall_margins(bool on) { all_margins_ = on; }
 
   /// Radius servo of minimize(): every `interval` iterations the matrix radii are scaled by
   /// Δs = gain·(p_target − p), within [s_min, s_max], until p is within `tolerance`·p_target.
@@ -581,9 +598,9 @@ class StaticPacker {
   };
 
   /// FIRE until the unbalanced-force ratio is below `tol` (and, with `control`, the pressure is
-  /// on target or the scale at the end of its window it is pushed against), nothing touches, or
-  /// `max_iterations`.
-  Result minimize(double tol, int max_iterations, const PressureControl* control = nullptr) {
+  /// on target or the scale at the end of its window it is pushed against), nothing touches, no
+  /// overlap is above `overlap_tol` (fraction of the smaller radius), or `max_iterations`.
+  Result minimize(double tol, int max_iterations, const PressureControl* control = nullptr, double overlap_tol = 0.0) {
     Result res;
     if (bodies_.empty()) return res;
     if (r_.size() != r0_.size()) set_scale(s_);
@@ -615,7 +632,8 @@ class StaticPacker {
       }
       if (res.contacts == 0 && control && !pressure_done()) {
         // Nothing touches yet: grow straight to the next servo update.
-      } else if (res.contacts == 0 || (res.ratio < tol && pressure_done())) {
+      } else if (res.contacts == 0 || (res.ratio < tol && pressure_done()) ||
+                 (overlap_tol > 0 && res.max_overlap <= overlap_tol && pressure_done())) {
         break;
       }
       double power = 0.0, vv = 0.0, ff = 0.0;
@@ -678,7 +696,7 @@ class StaticPacker {
     Vec3 inertia = Vec3::Ones();
     Mat3 inv_world = Mat3::Identity();
     double mass = 1.0, margin = 0.0;
-    bool rigid = false, held = false;
+    bool rigid = false, held = false, grows = false;
     std::uint32_t first = 0, count = 0;
   };
   struct Pair {
@@ -688,7 +706,13 @@ class StaticPacker {
   double extra(std::size_t a, std::size_t b) const {
     const Body& x = bodies_[sphere_body_[a]];
     const Body& y = bodies_[sphere_body_[b]];
-    return x.margin > 0 && y.margin > 0 ? x.margin + y.margin : 0.0;
+    return x.margin > 0 && y.margin > 0 ? margin_of(x) + margin_of(y) : 0.0;
+  }
+  double margin_of(const Body& b) const { return b.grows ? g_ * b.margin : b.margin; }
+  /// The margin of sphere a against the walls (set_margins_between_all_clumps).
+  double wall_extra(std::size_t a) const {
+    const Body& x = bodies_[sphere_body_[a]];
+    return all_margins_ && x.rigid ? margin_of(x) : 0.0;
   }
   /// kn = π r̄² E*/(R1 + R2) [N/m] of the current radii.
   double stiffness(std::size_t a, std::size_t b) const {
@@ -710,6 +734,10 @@ class StaticPacker {
         continue;
       }
       const Mat3 rot = b.q.toRotationMatrix();
+      if (b.grows) {
+        for (std::uint32_t k = 0; k < b.count; ++k) xs_[b.first + k] = b.x + rot * (g_ * offset_[b.first + k]);
+        continue;
+      }
       for (std::uint32_t k = 0; k < b.count; ++k) xs_[b.first + k] = b.x + rot * offset_[b.first + k];
     }
   }
@@ -734,11 +762,18 @@ class StaticPacker {
     near_wall_.clear();
     // Skin and cells from the matrix balls (pebbles can be much smaller or larger).
     double r_min = 1e300, r_small = 0.0, r_any = 1e300;
+    double r_big = 0.0, r_mean = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
       r_any = std::min(r_any, r_[k]);
-      if (scaled_[k]) r_min = std::min(r_min, r_[k]), r_small = std::max(r_small, r_[k]);
+      r_big = std::max(r_big, r_[k]), r_mean += r_[k] / static_cast<double>(n);
+      if (scaled_[k] == 1) r_min = std::min(r_min, r_[k]), r_small = std::max(r_small, r_[k]);
     }
-    if (r_small == 0.0) r_small = r_min = r_any;
+    if (r_small == 0.0 && all_margins_) {
+      // Clumps alone (the aggregate growth): cells of the largest pebble, skin of the mean one.
+      r_small = r_big, r_min = r_mean;
+    } else if (r_small == 0.0) {
+      r_small = r_min = r_any;
+    }
     skin_ = 0.3 * r_min;
     // The grid is kept between builds (its cells keep their capacity): rebuilds are frequent
     // while the balls still move far, and allocating it each time dominated the packing.
@@ -761,7 +796,7 @@ class StaticPacker {
         pairs_.push_back({static_cast<std::uint32_t>(a), b});
         k_sum[a] += k, k_sum[b] += k;
       });
-      if (domain_.wall_overlap(xs_[a], r_[a] + skin_) > 0) {
+      if (domain_.wall_overlap(xs_[a], r_[a] + wall_extra(a) + skin_) > 0) {
         near_wall_.push_back(static_cast<std::uint32_t>(a));
         k_sum[a] += 3.0 * std::numbers::pi * r_[a] * modulus_;
       }
@@ -810,7 +845,7 @@ class StaticPacker {
       worst = std::max(worst, ov / std::min(r_[p.a], r_[p.b]));
     }
     for (std::uint32_t k : near_wall_) {
-      const Vec3 w = domain_.wall_push(xs_[k], r_[k]);  // the wall overlaps, as a vector
+      const Vec3 w = domain_.wall_push(xs_[k], r_[k] + wall_extra(k));  // the wall overlaps, as a vector
       if (w.squaredNorm() > 0) fs_[k] += std::numbers::pi * r_[k] * modulus_ * w;
     }
     double unbalanced = 0.0;
@@ -844,9 +879,9 @@ class StaticPacker {
   std::vector<Vec3> xs_, xs_ref_, fs_;
   std::vector<Pair> pairs_;
   std::vector<std::uint32_t> near_wall_;  ///< spheres within the skin of a wall at the last build
-  double skin_ = 0.0, dt_max_ = 1.0, s_ = 1.0, margin_max_ = 0.0, grid_cell_ = 0.0;
+  double skin_ = 0.0, dt_max_ = 1.0, s_ = 1.0, g_ = 1.0, margin_max_ = 0.0, grid_cell_ = 0.0;
   SphereGrid grid_;
-  bool listed_ = false;
+  bool listed_ = false, all_margins_ = false;
 };
 
 // ---- DEM runs of the build (steps 3 and 4) ------------------------------------------------------------
@@ -1025,6 +1060,9 @@ class SpecimenBuilder {
               u.surface_gap = std::max(u.surface_gap, d);
             }
         }
+        if (options_.progress)
+          std::fprintf(stderr, "  template %zu: surface gap %.4g, protrusion %.4g, inscribed %.4g of D\n", k,
+                       u.surface_gap, u.protrusion, u.inscribed);
         u.pebble_count = fill.pebbles.size();
         u.volume_ratio = fill.volume_ratio;
         for (const Sphere& s : fill.pebbles) u.reach = std::max(u.reach, (s.center - poly.centroid()).norm() + s.radius);
@@ -1080,6 +1118,11 @@ class SpecimenBuilder {
     }
     std::stable_sort(list.begin(), list.end(),
                      [](const AggregatePlacement& x, const AggregatePlacement& y) { return x.sieve_size > y.sieve_size; });
+    // Compaction (aggregate.placement_scale < 1): placed at the reduced size, grown afterwards.
+    const double s_a = spec_.aggregate.placement_scale;
+    std::vector<double> full_size;
+    if (s_a < 1.0)
+      for (AggregatePlacement& a : list) full_size.push_back(a.sieve_size), a.sieve_size *= s_a;
 
     Rng pos(derive_seed(spec_.seed, kPositionStream));
     rebuild_inclusion_grids();  // the fibres, if they came first
@@ -1142,12 +1185,84 @@ class SpecimenBuilder {
                          " (sieve size " + detail::format_value(a.sieve_size) + " m) found no free place in " +
                          std::to_string(spec_.aggregate.max_attempts) + " random positions (fraction placed " +
                          detail::format_value(placed_volume / domain_.volume()) +
-                         "); lower the fraction, widen the sieve curve, or reduce aggregate.min_gap");
+                         "); lower the fraction, widen the sieve curve, reduce aggregate.min_gap, or lower "
+                         "aggregate.placement_scale (placement at reduced size, then growth)");
       }
       if (options_.progress && (k + 1) % 50 == 0)
         std::fprintf(stderr, "  aggregates: %zu/%zu placed\n", k + 1, list.size());
     }
     stage("aggregates", t0);
+    if (!full_size.empty()) grow_aggregates(full_size);
+  }
+
+  /// Step 1, compaction: the aggregates, placed at placement_scale × their sieve size, grow to
+  /// full size (`full`, in aggregates_ order) in growth_stages stages of the static relaxation
+  /// (StaticPacker, FIRE), as free rigid clumps together with the fibres placed before them. Each
+  /// aggregate's contacts act its margin early — the most its polyhedron reaches outside its
+  /// pebbles (sampled on every face), plus half of min_gap — against other aggregates and the
+  /// walls, so that with no contact left the polyhedra are apart (by about min_gap) and every
+  /// vertex is inside the mould. Fibre balls meet the pebbles themselves (the surface gap,
+  /// ≤ 0.05 D, is below r_f for the study's sizes, so a touching ball's centre stays outside the
+  /// polyhedron; step 3 checks it). A stage ends when no contact is deeper than 1e-4 of the
+  /// smaller sphere, or after growth_stage_iterations (the last stage 4×); a jammed growth (an
+  /// overlap above fiber_overlap_tolerance left) is an InputError. No random choice of its own.
+  void grow_aggregates(const std::vector<double>& full) {
+    using namespace builder_detail;
+    const auto t0 = now();
+    const AggregateSpec& as = spec_.aggregate;
+    StaticPacker packer(domain_, spec_.equilibration.effective_modulus);
+    packer.set_wall_margins(true);
+    for (std::size_t k = 0; k < aggregates_.size(); ++k) {
+      const AggregatePlacement& a = aggregates_[k].placement;
+      const UnitAggregate& u = units_[a.template_index];
+      packer.add_clump(aggregate_clump_template(u, full[k], as.density), clump_position(u, a), clump_orientation(u, a),
+                       false, full[k] * u.surface_gap + 0.5 * as.min_gap, true);
+    }
+    for (const Fiber& f : fibers_)
+      packer.add_clump(fiber_template_, f.position, (f.rotation * fiber_template_.principal.orientation).normalized());
+    StaticPacker::Result res;
+    int iterations = 0;
+    for (int k = 1; k <= as.growth_stages; ++k) {
+      const bool last = k == as.growth_stages;
+      packer.set_clump_scale(as.placement_scale + (1.0 - as.placement_scale) * k / as.growth_stages);
+      // Done when nothing is left deeper than 1e-4 of the smaller sphere inside a margin: the
+      // margins hold half of min_gap each, so the polyhedra stay apart.
+      res = packer.minimize(0.0, last ? 4 * as.growth_stage_iterations : as.growth_stage_iterations, nullptr, 1e-4);
+      iterations += res.iterations;
+      if (options_.progress)
+        std::fprintf(stderr, "  aggregate growth: stage %d/%d, %d iterations, %zu contacts left, max overlap %.3g\n", k,
+                     as.growth_stages, res.iterations, res.contacts, res.max_overlap);
+    }
+    report_.aggregate_growth_iterations = static_cast<std::size_t>(iterations);
+    report_.aggregate_growth_contacts = res.contacts;
+    if (res.max_overlap > spec_.equilibration.fiber_overlap_tolerance) {
+      throw InputError("aggregate.volume_fraction " + detail::format_value(as.volume_fraction) +
+                       " cannot be reached by growth: the aggregates (and fibres) jammed before full size (" +
+                       std::to_string(res.contacts) + " contacts left, max overlap " +
+                       detail::format_value(res.max_overlap) +
+                       " of the smaller radius); lower the fraction or aggregate.placement_scale, or raise "
+                       "aggregate.growth_stages or aggregate.growth_stage_iterations");
+    }
+    for (std::size_t k = 0; k < aggregates_.size(); ++k) {
+      AggregatePlacement a = aggregates_[k].placement;
+      const UnitAggregate& u = units_[a.template_index];
+      a.sieve_size = full[k];
+      aggregates_[k] = make_aggregate(u, placement_from_clump(u, a, packer.position(k), packer.orientation(k)));
+    }
+    for (std::size_t k = 0; k < fibers_.size(); ++k) {
+      Fiber& f = fibers_[k];
+      f.position = packer.position(aggregates_.size() + k);
+      f.rotation = (packer.orientation(aggregates_.size() + k) * fiber_template_.principal.orientation.conjugate()).normalized();
+      const Mat3 rot = f.rotation.toRotationMatrix();
+      f.balls.clear();
+      for (const Vec3& c : fiber_local_) f.balls.push_back(f.position + rot * c);
+    }
+    rebuild_inclusion_grids();
+    progress("grew " + std::to_string(aggregates_.size()) + " aggregates from scale " +
+             detail::format_value(as.placement_scale) + " in " + std::to_string(iterations) + " iterations, " +
+             std::to_string(res.contacts) + " margin contacts left (max overlap " + detail::format_value(res.max_overlap) +
+             " of r)");
+    stage("aggregate_growth", t0);
   }
 
   /// Step 2.

@@ -98,6 +98,9 @@ struct SpecimenReport {
   std::uint64_t settle_steps = 0, equilibration_steps = 0;
   double equilibration_time_step = 0.0;  ///< last dt of the equilibration run [s]
   std::size_t packing_iterations = 0;        ///< minimiser iterations of the geometric packing
+  /// Aggregate growth (aggregate.placement_scale < 1): minimiser iterations, and the contacts
+  /// (within the aggregates' margins) left at its end — 0 when the growth relaxed completely.
+  std::size_t aggregate_growth_iterations = 0, aggregate_growth_contacts = 0;
   double packing_max_overlap = 0.0;      ///< max overlap / r after the geometric packing [-]
   double packing_pressure = 0.0;         ///< mean stress of the packing, inclusions held [Pa]
   double packing_force_ratio = 0.0;      ///< unbalanced-force ratio of the packing [-]
@@ -180,6 +183,8 @@ inline io::Json to_json(const SpecimenReport& r) {
       {"equilibration_steps", r.equilibration_steps},
       {"equilibration_time_step_s", r.equilibration_time_step},
       {"packing_iterations", r.packing_iterations},
+      {"aggregate_growth_iterations", r.aggregate_growth_iterations},
+      {"aggregate_growth_contacts", r.aggregate_growth_contacts},
       {"packing_max_overlap_ratio", r.packing_max_overlap},
       {"packing_pressure_pa", r.packing_pressure},
       {"packing_force_ratio", r.packing_force_ratio},

@@ -86,6 +86,14 @@ struct AggregateSpec {
   /// Random positions fully tested per aggregate before giving up [-] (positions whose
   /// neighbourhood is certainly taken are skipped without a test and not counted).
   int max_attempts = 50000;
+  /// s_a [-]: 1 places the aggregates at full size by random sequential placement (stalls near
+  /// 0.33 in the study's mould). Below 1 they are placed at s_a × their sieve size, which random
+  /// placement reaches easily, and then grown to full size in growth_stages stages of a static
+  /// relaxation (FIRE, the aggregates and fibres as free rigid clumps, contacts acting the
+  /// polyhedron margin plus min_gap early) that pushes them apart: fractions of 0.40 and more.
+  double placement_scale = 1.0;
+  int growth_stages = 10;               ///< stages of the growth from placement_scale to 1 [-]
+  int growth_stage_iterations = 3000;   ///< minimiser iterations per growth stage, at most [-] (the last: 4×)
 
   static constexpr auto fields() {
     using detail::Bound;
@@ -94,10 +102,16 @@ struct AggregateSpec {
     return std::tuple{field("volume_fraction", &P::volume_fraction, Bound::unit_interval, "-"),
                       field("density", &P::density, Bound::positive, "kg/m3"),
                       field("min_gap", &P::min_gap, Bound::non_negative, "m"),
-                      field("max_attempts", &P::max_attempts, Bound::positive, "-")};
+                      field("max_attempts", &P::max_attempts, Bound::positive, "-"),
+                      field("placement_scale", &P::placement_scale, Bound::positive, "-"),
+                      field("growth_stages", &P::growth_stages, Bound::positive, "-"),
+                      field("growth_stage_iterations", &P::growth_stage_iterations, Bound::positive, "-")};
   }
   void validate(const std::string& c = "aggregate.") const {
     detail::check_fields(*this, c);
+    // Below 0.5 the aggregates would grow eightfold: the random start would be a sparse cloud
+    // that the relaxation must rearrange completely (slow, and no better than 0.6–0.8).
+    require(placement_scale >= 0.5 && placement_scale <= 1.0, c + "placement_scale", "in [0.5, 1]", placement_scale);
     (void)Gradation(sieve_curve, c + "sieve_curve.");  // validates the curve, naming the bad point
     templates.validate(c + "templates.");
     pebble_fill.validate(c + "pebble_fill.");
