@@ -15,8 +15,18 @@ option(SFRCDEM_NATIVE "Compile our own tests/examples/bench with -march=native (
 add_library(sfrcdem INTERFACE)
 add_library(sfrcdem::sfrcdem ALIAS sfrcdem)
 target_compile_features(sfrcdem INTERFACE cxx_std_20)
+# Parameter tables ship as JSON data (data/*.json, edited as data, read by io/); each is also
+# compiled into a generated header so the header-only library needs no file at run time.
+set(SFRCDEM_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/generated/include)
+foreach(table study_groups calibrated_groups)
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/${table}.json SFRCDEM_TABLE_JSON)
+  set(SFRCDEM_TABLE_NAME ${table})
+  configure_file(cmake/data_table.hpp.in ${SFRCDEM_GENERATED_INCLUDE}/sfrcdem/data/${table}.hpp @ONLY)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/${table}.json)
+endforeach()
 target_include_directories(sfrcdem INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${SFRCDEM_GENERATED_INCLUDE}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(sfrcdem INTERFACE Eigen3::Eigen xsimd nlohmann_json::nlohmann_json)
 
@@ -33,6 +43,8 @@ endif()
 
 # ---- install / export ------------------------------------------------------
 install(DIRECTORY include/sfrcdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${SFRCDEM_GENERATED_INCLUDE}/sfrcdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sfrcdem FILES_MATCHING PATTERN "*.json")
 install(TARGETS sfrcdem EXPORT sfrcdemTargets)
 set(SFRCDEM_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/sfrcdem)
 install(EXPORT sfrcdemTargets NAMESPACE sfrcdem:: DESTINATION ${SFRCDEM_CMAKE_DIR})

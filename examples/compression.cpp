@@ -14,12 +14,11 @@
 // per sample: strain, stresses, lateral strain, cracks and intact bonds per group) and, for a
 // built specimen, DIR/specimen.json + specimen.bin (reloadable with "specimen_file").
 //
-// Default: VALIDATION §6.2's "benchmark to run early": a Ø10 × 20 mm mortar (matrix-only)
-// cylinder, about 1 000 balls of 0.45–0.72 mm at porosity 0.42 (near this mould's jamming point,
-// locked-in stress ≈ 1 MPa), with the study's Table 2–3 groups unscaled, at 6.25 1/s. It gives
-// a UCS near 370 MPa (docs/lab.md §4), not the ≈ 40–50 MPa of a mortar: the red flag. config
-// "scaling" (e.g. strength_factor 0.1 on "matrix-matrix") runs a rescaled table; an SFRC
-// specimen is a "specimen" with aggregates and fibres (docs/lab.md §4 has one).
+// Default: the small SFRC1 cylinder of examples/build_specimen (Ø20 × 40 mm, 30 % of 4–8 mm
+// aggregates, 1 % of 12 mm fibres, about 10 800 particles) with the calibrated groups
+// (data/calibrated_groups.json, docs/calibration.md), bonded stress free, at 6.25 1/s to 50 %
+// of the peak after it: a concrete-like curve (docs/calibration.md §4). "groups": "study" runs
+// the study's table as printed (UCS ≈ 350 MPa on mortar: docs/lab.md §4).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -42,22 +41,19 @@ using io::Json;
 namespace {
 
 const char* kDefaultConfig = R"json({
-  "description": "Quasi-static UCS test of a small mortar (matrix-only) cylinder with the study's Table 2-3 groups",
+  "description": "Quasi-static UCS test of a small SFRC1 cylinder with the calibrated groups",
   "specimen": {
-    "description": "UCS cylinder: mortar, 10 mm x 20 mm",
-    "seed": 2026,
-    "domain": {"shape": "cylinder", "diameter": 0.010, "height": 0.020},
-    "aggregate": {"volume_fraction": 0.0},
-    "fiber": {"volume_fraction": 0.0},
-    "matrix": {
-      "min_radius": 0.00045,
-      "max_radius": 0.00072,
-      "target_porosity": 0.43,
-      "density": 3000.0
-    }
+    "description": "small SFRC1 cylinder (1 % straight fibres), 20 mm x 40 mm",
+    "seed": 2024,
+    "domain": {"shape": "cylinder", "diameter": 0.020, "height": 0.040},
+    "aggregate": {"volume_fraction": 0.30, "sieve_curve": [[0.004, 0.0], [0.0055, 45.0], [0.008, 100.0]],
+                  "density": 2700.0, "min_gap": 0.0001},
+    "fiber": {"volume_fraction": 0.01, "ball_radius": 0.0005, "balls_per_fiber": 12, "shape": "straight",
+              "orientation": "isotropic", "placement": "after_aggregates", "density": 7800.0},
+    "matrix": {"min_radius": 0.00045, "max_radius": 0.00072, "target_porosity": 0.47, "density": 3000.0}
   },
   "specimen_file": "",
-  "groups": "study",
+  "groups": "calibrated",
   "scaling": {
     "modulus_groups": [],
     "strength_groups": [],
@@ -67,9 +63,9 @@ const char* kDefaultConfig = R"json({
     "stiffness_ratio": 0.0
   },
   "test": {
-    "platen_speed": 0.125,
-    "max_axial_strain": 0.03,
-    "post_peak_stress_fraction": 0.7,
+    "platen_speed": 0.25,
+    "max_axial_strain": 0.01,
+    "post_peak_stress_fraction": 0.5,
     "local_damping": 0.7,
     "relax_steps": 2000,
     "record_interval": 50,

@@ -67,17 +67,7 @@ bool flag(const Json& config, const std::string& key) {
 
 /// The group table in JSON form, with the fibre–matrix bonded overrides applied.
 Json groups_json(const Json& config) {
-  const Json& g = config.at("groups");
-  Json table;
-  if (g.is_string()) {
-    if (g.get<std::string>() != "study")
-      throw InputError("config.groups must be \"study\" or a group table object, got \"" + g.get<std::string>() + "\"");
-    table = io::study_group_table_json();
-  } else if (g.is_object()) {
-    table = g;
-  } else {
-    throw InputError("config.groups must be \"study\" or a group table object");
-  }
+  Json table = io::named_or_group_table_json(config.at("groups"), "config.groups");
   const Json& over = config.at("fiber_matrix_bonded");
   if (!over.is_object()) throw InputError("config.fiber_matrix_bonded must be a JSON object");
   for (const auto& [key, value] : over.items()) {

@@ -33,6 +33,7 @@
 #include <sfrcdem/io/atomic_file.hpp>
 #include <sfrcdem/io/group_table_json.hpp>
 #include <sfrcdem/io/json_params.hpp>
+#include <sfrcdem/lab/static_strength.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 #include <sfrcdem/specimen/builder.hpp>
@@ -83,7 +84,7 @@ const char* kDefaultConfig = R"({
     }
   },
   "specimen_file": "",
-  "groups": "study",
+  "groups": "calibrated",
   "platen_contact": {
     "effective_modulus": 10.0e9,
     "stiffness_ratio": 1.5,
@@ -113,7 +114,12 @@ const char* kDefaultConfig = R"({
   },
   "time_step_safety": 0.5,
   "specimen_duration_s": 0.0,
-  "static_strength_pa": 40.0e6,
+  "static_strength": {
+    "source": "compression",
+    "results_file": "",
+    "height_ratio": 2.0,
+    "test": {"platen_speed": 0.5, "max_axial_strain": 0.01, "post_peak_stress_fraction": 0.7}
+  },
   "record_stride": 1
 })";
 
@@ -214,6 +220,56 @@ shpb::IncidentSource read_source(const Json& j, const std::string& path, const s
 
 // ---- the specimen ------------------------------------------------------------------------
 /// The built or loaded specimen, and whether it was built here (then it is saved with the outputs).
+/// config.static_strength → f_cs for the DIF (lab/static_strength.hpp): {"source": "compression"}
+/// computes it with the compression test of the same mix (kept in `cache` and reused while the
+/// mix, groups and test are the same) or reads it from "results_file"; {"source": "value",
+/// "value_pa", "note"} takes a stated value; {"source": "none"} reports no DIF.
+lab::StaticStrength static_strength(const Json& j, const specimen::SpecimenSpec& mix, const specimen::SpecimenGroups& groups,
+                                    const std::filesystem::path& cache, bool progress) {
+  const std::string path = "config.static_strength";
+  if (!j.contains("source") || !j.at("source").is_string())
+    throw InputError(path + ".source must be \"compression\", \"value\" or \"none\"");
+  const std::string source = j.at("source").get<std::string>();
+  if (source == "none") {
+    io::require_keys(j, path, {"source"});
+    return {};
+  }
+  if (source == "value") {
+    io::require_keys(j, path, {"source", "value_pa", "note"});
+    if (!j.contains("note") || !j.at("note").is_string()) throw InputError(path + ".note must be a string");
+    return lab::given_static_strength(io::number(j, path, "value_pa"), j.at("note").get<std::string>(), path);
+  }
+  if (source != "compression") throw InputError(path + ".source must be \"compression\", \"value\" or \"none\", got \"" + source + "\"");
+  io::require_keys(j, path, {"source", "results_file", "height_ratio", "test"});
+  const std::string file = j.contains("results_file") && j.at("results_file").is_string() ? j.at("results_file").get<std::string>() : "";
+  if (!file.empty()) return lab::static_strength_from_results(file, mix, groups, path + ".results_file");
+  const double ratio = j.contains("height_ratio") ? positive(j, path, "height_ratio") : 2.0;
+  lab::UniaxialCompressionParams defaults;
+  defaults.progress = progress;
+  const lab::UniaxialCompressionParams test =
+      lab::uniaxial_params_from_json(j.contains("test") ? j.at("test") : Json::object(), path + ".test", defaults);
+  lab::UniaxialCompressionParams quiet_test = test;
+  quiet_test.progress = false;  // progress lines do not change the result
+  const Json key = {{"mix", lab::mix_of(mix)}, {"groups", io::group_table_to_json(groups)}, {"height_ratio", ratio},
+                    {"test", io::params_to_json(quiet_test)}};
+  if (std::filesystem::exists(cache)) {  // the same mix, groups and test: the same f_cs (deterministic)
+    std::ifstream in(cache);
+    const Json old = Json::parse(in, nullptr, false);
+    if (!old.is_discarded() && old.contains("key") && old.at("key") == key) {
+      lab::StaticStrength f;
+      f.value = old.at("value_pa").get<double>(), f.source = "computed", f.note = old.at("note").get<std::string>() + " (reused from " + cache.string() + ")";
+      f.details = old.at("details");
+      return f;
+    }
+  }
+  if (progress) std::fprintf(stderr, "shpb: static strength: the compression test of the same mix\n");
+  const lab::StaticStrength f = lab::computed_static_strength(mix, groups, ratio, test, progress);
+  Json saved = lab::to_json(f);
+  saved["key"] = key;
+  io::write_file_atomically(cache, saved.dump(1) + "\n");
+  return f;
+}
+
 struct SpecimenSource {
   specimen::Specimen specimen;
   bool built = false;
@@ -282,10 +338,10 @@ int run(const examples::Options& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
   // A specimen spec, a pulse and a group table are replaced whole (their keys depend on a choice
   // inside them); absent spec keys take the builder's defaults.
-  const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "source", "groups"});
+  const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "source", "groups", "static_strength"});
   io::require_keys(config, "config",
                    {"description", "specimen", "specimen_file", "groups", "platen_contact", "incident_bar", "transmitted_bar",
-                    "source", "time_step_safety", "specimen_duration_s", "static_strength_pa", "record_stride"});
+                    "source", "time_step_safety", "specimen_duration_s", "static_strength", "record_stride"});
   specimen::SpecimenGroups groups = io::study_or_group_table(config.at("groups"), "config.groups");
   const auto platen_law = io::params_from_json<contact::LinearParams>(examples::object(config, "config", "platen_contact"),
                                                                       "config.platen_contact");
@@ -302,7 +358,6 @@ int run(const examples::Options& opt) {
   sp.time_step_safety = io::number(config, "config", "time_step_safety");
   sp.specimen_duration = io::number(config, "config", "specimen_duration_s");
   require_non_negative("config.specimen_duration_s", sp.specimen_duration);
-  sp.static_strength = positive(config, "config", "static_strength_pa");
   sp.record_stride = whole(config, "config", "record_stride", 1);
 
   // 1. The specimen: built (the seven steps of docs/specimen.md §1) or loaded; a resumed run
@@ -319,6 +374,9 @@ int run(const examples::Options& opt) {
   const SpecimenSource source = make_specimen(specimen_config, !opt.quiet);
   const specimen::Specimen& s = source.specimen;
   sp.specimen_area = specimen_area(s.spec);
+  const lab::StaticStrength fcs = static_strength(examples::object(config, "config", "static_strength"), s.spec, groups,
+                                                  out / "static_strength.json", !opt.quiet);
+  sp.static_strength = fcs.known() ? fcs.value : 0.0;  // 0: no DIF
   sp.validate("config.");
   if (source.built) {
     specimen::save_specimen(s, out / "specimen.json");
@@ -421,8 +479,11 @@ int run(const examples::Options& opt) {
       {"strain_rate_at_peak_per_s", s3.strain_rate_at_peak},
       {"max_equilibrium_r_before_peak", s3.max_equilibrium_factor},
       {"equilibrium_time_s", s3.equilibrium_time},
-      {"static_strength_pa", r.static_strength},
-      {"static_strength_note", "placeholder unless set from the quasi-static test of the same specimen"},
+      {"static_strength_pa", fcs.known() ? Json(fcs.value) : Json(nullptr)},
+      {"static_strength_source", fcs.source},
+      {"dif_reported", fcs.known()},
+      {"static_strength_note", fcs.note},
+      {"static_strength", lab::to_json(fcs)},
       {"dif", r.dif},
       {"dif_ceb_fip_1990", r.dif_ceb_fip_1990},
       {"dif_fib_mc2010", r.dif_fib_mc2010},

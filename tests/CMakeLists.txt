@@ -83,7 +83,36 @@ if(SFRCDEM_BUILD_EXAMPLES)
             "-DFILES=${example_work}/fiber_tests/fiber_tension.csv;${example_work}/fiber_tests/pullout.csv"
             "-DCHECKS=youngs_modulus_fiber_pa|gt|196.9e9;youngs_modulus_fiber_pa|lt|209.1e9;tensile_strength_fiber_pa|gt|3.49e9;tensile_strength_fiber_pa|lt|3.51e9;peak_pullout_load_n|gt|0;pullout.peak_load_n|le|2749;pullout.fiber_ruptured|is|ON"
             -P ${run_example})
-  foreach(example compression calibrate fiber_tests)
+  # The calibrated SFRC1 default of compression is a concrete (docs/calibration.md): UCS 30–60 MPa,
+  # peak strain 0.15–0.3 %, bonded stress free (locked-in stress under 1 % of 30 MPa, at most
+  # 0.5 % of the bonds broken before 10 % of the peak).
+  add_test(NAME examples/compression/calibrated_sfrc1_is_concrete_like
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:compression> "-DARGS=--out;${example_work}/compression;--quiet"
+            -DWORK_DIR=${example_work} -DRESULTS=${example_work}/compression/results.json
+            "-DFILES=${example_work}/compression/stress_strain.csv"
+            "-DCHECKS=ucs_pa|gt|30e6;ucs_pa|lt|60e6;strain_at_peak|gt|0.0015;strain_at_peak|lt|0.003;youngs_modulus_pa|gt|20e9;youngs_modulus_pa|lt|40e9;locked_in_stress_pa|lt|3e5;locked_in_stress_pa|gt|-3e5;bonds_broken_before_10_percent_of_peak_fraction|le|0.005"
+            -P ${run_example})
+  set_tests_properties(examples/compression/calibrated_sfrc1_is_concrete_like PROPERTIES LABELS examples)
+  # Without a static strength source the SHPB reports no DIF; a stated value needs its origin.
+  file(WRITE ${example_work}/shpb_no_strength_source.json "{\"static_strength\": {\"value_pa\": 40e6}}")
+  add_test(NAME examples/shpb/static_strength_without_source_is_refused
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${example_work}/shpb_no_strength_source.json;--quiet"
+            -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=config.static_strength.source" -P ${run_example})
+  file(WRITE ${example_work}/shpb_value_without_note.json "{\"static_strength\": {\"source\": \"value\", \"value_pa\": 40e6}}")
+  add_test(NAME examples/shpb/stated_static_strength_without_note_is_refused
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${example_work}/shpb_value_without_note.json;--quiet"
+            -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=config.static_strength.note" -P ${run_example})
+  file(READ ${shpb_small} shpb_none)
+  string(JSON shpb_none SET "${shpb_none}" static_strength "{\"source\": \"none\"}")
+  file(WRITE ${example_work}/shpb_none.json "${shpb_none}")
+  add_test(NAME examples/shpb/no_static_strength_no_dif
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${example_work}/shpb_none.json;--out;${example_work}/shpb_none;--quiet"
+            -DWORK_DIR=${example_work} -DRESULTS=${example_work}/shpb_none/results.json
+            "-DCHECKS=dif_reported|is|OFF;static_strength_source|is|none;peak_stress_pa|gt|1e6" -P ${run_example})
+  set_tests_properties(examples/shpb/static_strength_without_source_is_refused
+                       examples/shpb/stated_static_strength_without_note_is_refused
+                       examples/shpb/no_static_strength_no_dif PROPERTIES LABELS examples)
+  foreach(example compression calibrate fiber_tests calibrate_chain)
     file(WRITE ${example_work}/${example}_bad_key.json "{\"no_such_key\": 1}")
     add_test(NAME examples/${example}/unknown_key_is_named
       COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:${example}> "-DARGS=${example_work}/${example}_bad_key.json;--quiet"

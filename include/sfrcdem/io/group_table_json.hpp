@@ -43,6 +43,8 @@
 #include "sfrcdem/contact/soft_bond.hpp"
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/group_table.hpp"
+#include "sfrcdem/data/calibrated_groups.hpp"
+#include "sfrcdem/data/study_groups.hpp"
 #include "sfrcdem/io/json_params.hpp"
 
 namespace sfrcdem::io {
@@ -221,82 +223,7 @@ Json group_table_to_json(const core::GroupTable<Laws...>& table) {
 ///   - aggregate–aggregate is not in the study: linear with friction, the matrix's E*,
 ///     stiffness ratio, damping and friction (our assumption).
 inline Json study_group_table_json() {
-  return Json::parse(R"json(
-{
-  "comment": "SFRC mesoscale model of the study (SEED-SUMMARY §1-2), SI units; mapping in docs/contact_laws.md §7",
-  "phases": ["matrix", "aggregate", "fiber"],
-  "groups": [
-    {
-      "phases": ["matrix", "matrix"],
-      "comment": "Table 1: linear parallel bond; Table 2 matrix column",
-      "unbonded": {"law": "linear_parallel_bond", "params": {
-        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
-        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
-        "bond_effective_modulus": 24e9, "bond_stiffness_ratio": 1.5,
-        "bond_tensile_strength": 250e6, "bond_cohesion": 350e6, "bond_friction_angle": 45}},
-      "bonded": {"law": "linear_parallel_bond", "params": {
-        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
-        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
-        "bond_effective_modulus": 24e9, "bond_stiffness_ratio": 1.5,
-        "bond_tensile_strength": 250e6, "bond_cohesion": 350e6, "bond_friction_angle": 45}}
-    },
-    {
-      "phases": ["matrix", "aggregate"],
-      "comment": "ITZ. Table 1: parallel bond; Table 2 ITZ column",
-      "unbonded": {"law": "linear_parallel_bond", "params": {
-        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.4,
-        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
-        "bond_effective_modulus": 24e9, "bond_stiffness_ratio": 1.5,
-        "bond_tensile_strength": 220e6, "bond_cohesion": 286e6, "bond_friction_angle": 30}},
-      "bonded": {"law": "linear_parallel_bond", "params": {
-        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.4,
-        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
-        "bond_effective_modulus": 24e9, "bond_stiffness_ratio": 1.5,
-        "bond_tensile_strength": 220e6, "bond_cohesion": 286e6, "bond_friction_angle": 30}}
-    },
-    {
-      "phases": ["fiber", "matrix"],
-      "comment": "Table 1: soft bond; Table 3 fibre-matrix column (bonded: bond modulus 20 GPa; never bonded: E* 10 GPa)",
-      "unbonded": {"law": "soft_bond", "params": {
-        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.4,
-        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2, "bond_radius_multiplier": 2.0,
-        "bond_tensile_strength": 300e6, "bond_cohesion": 450e6, "bond_friction_angle": 45,
-        "softening_factor": 8, "softening_tensile_strength_factor": 0.3}},
-      "bonded": {"law": "soft_bond", "params": {
-        "effective_modulus": 20e9, "stiffness_ratio": 1.5, "friction": 0.4,
-        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2, "bond_radius_multiplier": 2.0,
-        "bond_tensile_strength": 300e6, "bond_cohesion": 450e6, "bond_friction_angle": 45,
-        "softening_factor": 8, "softening_tensile_strength_factor": 0.3}}
-    },
-    {
-      "phases": ["fiber", "fiber"],
-      "comment": "Table 1: inside a fibre linear parallel bond (Table 2 steel-fibre column); between fibres linear + Coulomb (Table 3 fibre-fibre column)",
-      "unbonded": {"law": "linear", "params": {
-        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
-        "normal_damping_ratio": 0.1, "shear_damping_ratio": 0.1}},
-      "bonded": {"law": "linear_parallel_bond", "params": {
-        "effective_modulus": 20e9, "stiffness_ratio": 1.5, "friction": 0.0,
-        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2,
-        "bond_effective_modulus": 203e9, "bond_stiffness_ratio": 1.5,
-        "bond_tensile_strength": 3500e6, "bond_cohesion": 3000e6, "bond_friction_angle": 0}}
-    },
-    {
-      "phases": ["fiber", "aggregate"],
-      "comment": "Table 1: linear + Coulomb, no bond; Table 3 fibre-aggregate column",
-      "unbonded": {"law": "linear", "params": {
-        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
-        "normal_damping_ratio": 0.1, "shear_damping_ratio": 0.1}}
-    },
-    {
-      "phases": ["aggregate", "aggregate"],
-      "comment": "not in the study: linear + Coulomb with the matrix's E*, stiffness ratio, damping and friction (assumption)",
-      "unbonded": {"law": "linear", "params": {
-        "effective_modulus": 10e9, "stiffness_ratio": 1.5, "friction": 0.5,
-        "normal_damping_ratio": 0.2, "shear_damping_ratio": 0.2}}
-    }
-  ]
-}
-)json");
+  return Json::parse(data::study_groups_json);
 }
 
 /// The study's table over the laws it needs (Table 1), from study_group_table_json().
@@ -304,18 +231,33 @@ inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::S
   return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(study_group_table_json());
 }
 
-/// A config's group table over [Linear, LinearParallelBond, SoftBond]: the string "study" for
-/// study_group_table(), or a table object in the form group_table_from_json reads. `path` names
-/// the config key in errors.
+/// The calibrated table (data/calibrated_groups.json): the study's laws and phases with the
+/// micro-parameters the calibration chain fitted to mortar, concrete and pull-out targets
+/// (docs/calibration.md; `calibrate_chain` writes it).
+inline Json calibrated_group_table_json() { return Json::parse(data::calibrated_groups_json); }
+inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::SoftBond> calibrated_group_table() {
+  return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(calibrated_group_table_json());
+}
+
+/// A config's group table in JSON form: "calibrated", "study" or a table object (as below).
+inline Json named_or_group_table_json(const Json& j, const std::string& path) {
+  if (j.is_string()) {
+    if (j.get<std::string>() == "study") return study_group_table_json();
+    if (j.get<std::string>() == "calibrated") return calibrated_group_table_json();
+    throw InputError(path + " must be \"calibrated\", \"study\" or a group table object, got \"" +
+                     j.get<std::string>() + "\"");
+  }
+  if (!j.is_object()) throw InputError(path + " must be \"calibrated\", \"study\" or a group table object");
+  return j;
+}
+
+/// A config's group table over [Linear, LinearParallelBond, SoftBond]: the string "calibrated"
+/// for calibrated_group_table(), "study" for study_group_table() (the tables as printed), or a
+/// table object in the form group_table_from_json reads. `path` names the config key in errors.
 inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::SoftBond> study_or_group_table(
     const Json& j, const std::string& path) {
-  if (j.is_string()) {
-    if (j.get<std::string>() != "study")
-      throw InputError(path + " must be \"study\" or a group table object, got \"" + j.get<std::string>() + "\"");
-    return study_group_table();
-  }
-  if (!j.is_object()) throw InputError(path + " must be \"study\" or a group table object");
-  return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(j);
+  return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(
+      named_or_group_table_json(j, path));
 }
 
 }  // namespace sfrcdem::io
