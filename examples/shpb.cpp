@@ -16,8 +16,9 @@
 // strain rate, forces and R on the face clock), DIR/specimen.csv (platen forces, velocities,
 // displacements, crack, bond and contact counts per DEM step) and, for a built specimen,
 // DIR/specimen.json + specimen.bin + specimen.vtu (the specimen as tested, reloadable with
-// "specimen_file"). The DIF uses static_strength_pa, which must come from the quasi-static
-// compression test of the same specimen; the default is a placeholder (docs/shpb.md §8.4).
+// "specimen_file"). The DIF is against config.static_strength: by default the UCS of the
+// quasi-static compression test of the same mix and groups (lab/static_strength.hpp), never a
+// number nobody measured (docs/shpb.md §8.4).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,12 +50,11 @@ namespace {
 // 4,700 particles: 25 % of 2.36–4.75 mm polyhedral aggregates (scaled to the disc: the study's
 // 37 mm specimen takes 4.75–9.5 mm), fibres of 8 balls of r = 0.4 mm (6.4 mm, aspect 8: a
 // 10 mm disc cannot hold the study's 30 mm fibres), matrix balls 0.45–0.72 mm at porosity
-// 0.50 (the jamming porosity of this small mould, docs/specimen.md §2). With the study's
-// micro-parameters the specimen is far stronger than a concrete (VALIDATION §6.2 "red flag"),
-// so the incident wave is a slow ramp: for a nearly linear specimen a ramp keeps
-// ε̇ ≈ (E_b A_b/(E_s A_s))·dε_I/dt constant, about 100 1/s here, with R small (a ramp to
-// 2.7e-3, 567 MPa in the bar, over 350 µs). The 2.4 m
-// incident bar keeps the 420 µs pulse clear of its reflection at the gauge.
+// 0.50 (the jamming porosity of this small mould, docs/specimen.md §2), with the calibrated
+// groups (docs/calibration.md). The incident wave is a ramp to 1.0e-3 (210 MPa in the bar) over
+// 100 µs, which for this specimen gives about 110 1/s. The 2.4 m incident bar keeps the pulse
+// clear of its reflection at the gauge. f_cs: the compression test of a Ø20 × 40 mm cylinder of
+// the same mix (kept in DIR/static_strength.json and reused).
 const char* kDefaultConfig = R"({
   "description": "SHPB test of a small SFRC1 disc at about 100 1/s",
   "specimen": {
@@ -107,9 +107,9 @@ const char* kDefaultConfig = R"({
   },
   "source": {
     "kind": "trapezoid",
-    "amplitude": 2.7e-3,
-    "rise_time_s": 350.0e-6,
-    "plateau_time_s": 50.0e-6,
+    "amplitude": 1.0e-3,
+    "rise_time_s": 100.0e-6,
+    "plateau_time_s": 150.0e-6,
     "fall_time_s": 20.0e-6
   },
   "time_step_safety": 0.5,

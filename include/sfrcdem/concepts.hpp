@@ -24,6 +24,7 @@ concept ContactLaw = requires(const typename L::Params& p, const contact::Contac
   { L::strain_energy(p, cs) } -> std::convertible_to<double>;
   { L::stiffness(p, cs) } -> std::same_as<contact::ContactStiffness>;
   { L::elastic_force(p, cs) } -> std::same_as<contact::ContactForce>;
+  { L::start_at_rest(p, g, s) };
 };
 
 /// A contact law that can carry a bond: installed by the engine (install_bond) in one of the

@@ -496,7 +496,11 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     particles_.clear_forces();
     const std::vector<contact::EnergyTally> kept = tallies_;
     kinematic_scale_ = 0.0;
+    // Stress-free bonding takes the configuration as built for the zero-force reference of every
+    // contact: the unbonded ones found now (aggregate–fibre, fibre–fibre, ...) start at rest too.
+    start_at_rest_ = options_.bond_install == contact::BondInstall::stress_free;
     detect_new_contacts(dt);
+    start_at_rest_ = false;
     for_each_law([&]<std::size_t I>() { law_forces<I>(dt); });
     std::apply([&](auto&... b) {
       ([&] { if constexpr (requires { b.prime(particles_, dt); }) b.prime(particles_, dt); }(), ...);
@@ -602,6 +606,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       // A bonded law's contact made by touching is unbonded (PFC pb_state 0).
       if constexpr (L::bonded) L::initialize_unbonded(params, g, s);
       else L::initialize(params, g, s);
+      if (start_at_rest_) L::start_at_rest(params, g, s);
       if (!L::keeps_contact(params, g, s)) return;
       auto& cl = std::get<I>(contacts_);
       const std::size_t c = cl.add(a, b, group, choice.params, slot, s);
@@ -705,6 +710,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   SimulationOptions options_;
   observe::CrackLog cracks_;
   double max_reference_gap_ = 0.0;
+  bool start_at_rest_ = false;  ///< true while start() detects the first contacts of a stress-free run
   double kinematic_scale_ = 1.0;  ///< 0 while priming the initial forces
   double drift_bound_ = 0.0;      ///< Σ max|v|·dt since the last neighbour build [m]
   double time_ = 0.0;

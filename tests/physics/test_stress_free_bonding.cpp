@@ -139,3 +139,34 @@ TEST_CASE("a bond installed stress free on an overlap: the linear part counts fr
     CHECK(state.linear.normal_force == approx(sign > 0 ? kn * delta : 0.0).epsilon(1e-6));
   }
 }
+
+TEST_CASE("unbonded contacts of a packing bonded stress free start at rest too; bonded the PFC way they push") {
+  // The same overlapping lattice with only two pairs in three bonded: the unbonded overlaps
+  // (as a fibre pressed against an aggregate in a built specimen) are contacts the first step
+  // finds. Stress free, they start at zero force at their overlap (ContactLaw::start_at_rest);
+  // bond only, they carry k_n·δ and the packing moves.
+  for (BondInstall how : {BondInstall::stress_free, BondInstall::bond_only}) {
+    CAPTURE(static_cast<int>(how));
+    Sim all = overlapping_packing(4, how);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    for (std::size_t c = 0; c < all.contacts<LinearParallelBond>().size(); ++c) {
+      const auto& cl = all.contacts<LinearParallelBond>();
+      if ((cl.i[c] + cl.j[c]) % 3 != 0) pairs.emplace_back(cl.i[c], cl.j[c]);
+    }
+    Sim sim(all.particles(), table(), {});
+    sim.options().bond_install = how;
+    sim.install_bonds(pairs);
+    REQUIRE(sim.bond_count() == pairs.size());
+    const double dt = 0.5 * sim.critical_time_step().critical;
+    sim.run(2000, dt);
+    const std::size_t unbonded = sim.contacts<contact::Linear>().size();  // the group's unbonded law
+    if (how == BondInstall::stress_free) {
+      CHECK(unbonded > 100);  // the unbonded overlaps are there, as contacts
+      CHECK(max_force(sim) < 1e-9);
+      CHECK(max_speed(sim) < 1e-12);
+      CHECK(sim.cracks().size() == 0);
+    } else {
+      CHECK(max_speed(sim) > 1e-2);
+    }
+  }
+}

@@ -59,7 +59,8 @@ enum class BondInstall : std::uint8_t {
   bond_only = 0,
   /// The whole contact starts at zero force: the linear part takes the installed overlap as its
   /// reference (it is switched to incremental normal update from zero, PFC lin_mode 1, which
-  /// the soft bond does by itself), so the bonded specimen carries no locked-in stress.
+  /// the soft bond does by itself); the unbonded contacts the first step finds start at rest
+  /// the same way (ContactLaw::start_at_rest), so the specimen carries no locked-in stress.
   stress_free = 1
 };
 

@@ -113,6 +113,15 @@ struct LinearPart {
     s.incremental = false;
   }
 
+  /// A contact found at the start of a stress-free run (BondInstall::stress_free): zero force at
+  /// its current overlap, incremental from there, so the packing's overlap is not a load.
+  static void start_at_rest(const LinearParams& p, const ContactGeometry& g, LinearState& s) {
+    s.incremental = true;
+    s.normal_force = 0.0;
+    s.shear_force.setZero();
+    s.active = engaged(p, g);
+  }
+
   /// Springs engaged iff the notional surfaces touch (g_s = g_c − g_r ≤ 0).
   static bool engaged(const LinearParams& p, const ContactGeometry& g) { return g.gap - p.reference_gap <= 0.0; }
 
@@ -226,6 +235,7 @@ struct Linear {
     LinearPart::release(s, g, t);
   }
   static double strain_energy(const Params&, const State& s) { return LinearPart::strain_energy(s); }
+  static void start_at_rest(const Params& p, const ContactGeometry& g, State& s) { LinearPart::start_at_rest(p, g, s); }
   /// Spring force and moment on piece 2 held by the state, dashpots excluded (stress, force field).
   static ContactForce elastic_force(const Params&, const State& s) { return {LinearPart::elastic_force(s), Vec3::Zero()}; }
   static ContactStiffness stiffness(const Params& p, const State& s) { return LinearPart::stiffness(p, s); }

@@ -143,6 +143,12 @@ struct LinearParallelBond {
 
   static bool is_bonded(const State& s) { return s.status == BondStatus::bonded; }
 
+  /// Stress-free start of a contact found at the first step: its linear part at zero force at
+  /// the current overlap (a bond, if any, is zero-force already).
+  static void start_at_rest(const Params& p, const ContactGeometry& g, State& s) {
+    LinearPart::start_at_rest(p, g, s.linear);
+  }
+
   static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
     ContactForce out;
     // The bond reads the previous frame from s.linear.normal, which LinearPart::force overwrites:

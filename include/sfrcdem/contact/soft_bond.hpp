@@ -194,6 +194,12 @@ struct SoftBond {
     return s.status == BondStatus::bonded || s.status == BondStatus::softening;
   }
 
+  /// Stress-free start of a contact found at the first step: the unbonded springs at zero force
+  /// at the current overlap, incremental from there (a bond's springs are zero-force already).
+  static void start_at_rest(const Params& p, const ContactGeometry& g, State& s) {
+    LinearPart::start_at_rest(linear_params(p, s.status != BondStatus::never_bonded), g, s.linear);
+  }
+
   static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
     return is_bonded(s) ? bonded_force(p, g, s, dt, tally) : unbonded_force(p, g, s, dt, tally);
   }

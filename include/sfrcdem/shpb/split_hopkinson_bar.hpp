@@ -613,6 +613,12 @@ class SplitHopkinsonBar {
     BarSystem& line = *bars_;
     incident_platen().attach(line.bar(incident_), End::right, face_lo_, axis_, ForceMode::sampled);
     transmitted_platen().attach(line.bar(transmitted_), End::left, face_hi_, axis_, ForceMode::sampled);
+    // The platens' candidate particles were listed where the planes stood when the specimen's
+    // neighbour list was last built (before they were placed here); list them again now, or a
+    // face would find its particles only at the next rebuild, after the specimen has moved
+    // about half a skin (seen: the transmitted face touched 56 µs late, 20 µm away).
+    incident_platen().on_neighbor_rebuild(sim_.particles(), sim_.options().skin);
+    transmitted_platen().on_neighbor_rebuild(sim_.particles(), sim_.options().skin);
   }
 
   void check_layout() {

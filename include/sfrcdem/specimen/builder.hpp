@@ -1249,14 +1249,7 @@ class SpecimenBuilder {
       a.sieve_size = full[k];
       aggregates_[k] = make_aggregate(u, placement_from_clump(u, a, packer.position(k), packer.orientation(k)));
     }
-    for (std::size_t k = 0; k < fibers_.size(); ++k) {
-      Fiber& f = fibers_[k];
-      f.position = packer.position(aggregates_.size() + k);
-      f.rotation = (packer.orientation(aggregates_.size() + k) * fiber_template_.principal.orientation.conjugate()).normalized();
-      const Mat3 rot = f.rotation.toRotationMatrix();
-      f.balls.clear();
-      for (const Vec3& c : fiber_local_) f.balls.push_back(f.position + rot * c);
-    }
+    fibers_from_packer(packer);
     rebuild_inclusion_grids();
     progress("grew " + std::to_string(aggregates_.size()) + " aggregates from scale " +
              detail::format_value(as.placement_scale) + " in " + std::to_string(iterations) + " iterations, " +
@@ -1422,14 +1415,7 @@ class SpecimenBuilder {
       aggregates_[k] =
           make_aggregate(u, placement_from_clump(u, aggregates_[k].placement, packer.position(k), packer.orientation(k)));
     }
-    for (std::size_t k = 0; k < fibers_.size(); ++k) {
-      Fiber& f = fibers_[k];
-      f.position = packer.position(aggregates_.size() + k);
-      f.rotation = (packer.orientation(aggregates_.size() + k) * fiber_template_.principal.orientation.conjugate()).normalized();
-      const Mat3 rot = f.rotation.toRotationMatrix();
-      f.balls.clear();
-      for (const Vec3& c : fiber_local_) f.balls.push_back(f.position + rot * c);
-    }
+    fibers_from_packer(packer);
     for (std::size_t i = 0; i < r.size(); ++i)
       matrix_.push_back({packer.position(first_ball + i), packer.ball_radius(first_ball + i)});
     progress("packed " + std::to_string(r.size()) + " matrix balls in " + std::to_string(iterations) +
@@ -1583,6 +1569,19 @@ class SpecimenBuilder {
   }
 
   /// Grids of the current aggregates (bounding spheres), their pebbles, and the fibre balls.
+  /// The fibres' poses from a packer whose bodies are the aggregates, then the fibres.
+  template <class Packer>
+  void fibers_from_packer(const Packer& packer) {
+    for (std::size_t k = 0; k < fibers_.size(); ++k) {
+      Fiber& f = fibers_[k];
+      f.position = packer.position(aggregates_.size() + k);
+      f.rotation = (packer.orientation(aggregates_.size() + k) * fiber_template_.principal.orientation.conjugate()).normalized();
+      const Mat3 rot = f.rotation.toRotationMatrix();
+      f.balls.clear();
+      for (const Vec3& c : fiber_local_) f.balls.push_back(f.position + rot * c);
+    }
+  }
+
   void rebuild_inclusion_grids() {
     const Eigen::AlignedBox3d box = domain_.box();
     double reach = 1e-6, pebble = 1e-6;
