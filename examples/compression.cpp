@@ -2,7 +2,7 @@
 // (lab/uniaxial_compression.hpp, docs/lab.md §1).
 // The specimen is built by the specimen builder from config.specimen (a full SpecimenSpec,
 // docs/specimen.md §2) or loaded from config.specimen_file, bonded with the contact groups of
-// config.groups ("study": SEED-SUMMARY Table 1–3; or a group table in the JSON form of
+// config.groups ("calibrated": docs/calibration.md; "study": the study's tables as printed; or a table in the JSON form of
 // io/group_table_json.hpp), optionally rescaled by config.scaling (lab/calibration.hpp:
 // scale_groups — e.g. the factors a calibration found), and compressed between two platens
 // along its axis (z) with the parameters of config.test (UniaxialCompressionParams: JSON keys =

@@ -2,7 +2,7 @@
 // The specimen is built by the specimen builder from config.specimen (a full SpecimenSpec,
 // docs/specimen.md §2: aggregates, fibres, matrix, seed) or loaded from config.specimen_file
 // (a specimen.json written by build_specimen or by an earlier run of this program), bonded with
-// the contact groups of config.groups ("study": SEED-SUMMARY Table 1–3, io/group_table_json.hpp;
+// the contact groups of config.groups ("calibrated", "study" as printed, io/group_table_json.hpp;
 // or a group table in that JSON form over the phases [matrix, aggregate, fiber]), and put between
 // finite-difference bars (shpb/split_hopkinson_bar.hpp) along its axis (z). The lateral surface
 // is free; the platens are the only walls.
