@@ -5,6 +5,8 @@
 // contact of the ready simulation, save/load bit for bit, VTK output, runtime errors.
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -70,9 +72,9 @@ TEST_CASE("builder: the small SFRC specimen") {
     }
     for (std::size_t b = 0; b < s.particles.clumps.size(); ++b) v_agg += s.particles.clumps.real_mass[b] / s.spec.aggregate.density;
     const double V = s.spec.domain.volume();
-    CHECK(v_fiber / V == doctest::Approx(r.fiber_volume_fraction.achieved).epsilon(1e-9));
-    CHECK(v_agg / V == doctest::Approx(r.aggregate_volume_fraction.achieved).epsilon(1e-9));
-    CHECK(1.0 - v_matrix / (V - v_agg - v_fiber) == doctest::Approx(r.matrix_porosity.achieved).epsilon(1e-9));
+    CHECK(v_fiber / V == sfrcdem::testing::approx(r.fiber_volume_fraction.achieved).epsilon(1e-9));
+    CHECK(v_agg / V == sfrcdem::testing::approx(r.aggregate_volume_fraction.achieved).epsilon(1e-9));
+    CHECK(1.0 - v_matrix / (V - v_agg - v_fiber) == sfrcdem::testing::approx(r.matrix_porosity.achieved).epsilon(1e-9));
   }
 
   SUBCASE("equilibrated, with a small locked-in stress") {
@@ -139,7 +141,7 @@ TEST_CASE("builder: the small SFRC specimen") {
     MESSAGE("max ball overlap " << worst << " of the smaller radius (tolerance " << tol << "), with pebbles "
                                 << s.report.max_pebble_overlap_ratio);
     CHECK(worst < tol);
-    CHECK(worst == doctest::Approx(s.report.max_overlap_ratio).epsilon(1e-9));
+    CHECK(worst == sfrcdem::testing::approx(s.report.max_overlap_ratio).epsilon(1e-9));
     CHECK(s.report.max_pebble_overlap_ratio < 2 * tol);
   }
 
@@ -283,7 +285,7 @@ TEST_CASE("builder: the small SFRC specimen") {
     CHECK(j["aggregate_shape"]["count"].get<std::size_t>() == built().aggregates.size());
     CHECK(j["aggregate_shape"]["elongation"]["mean"].get<double>() > 0.5);
     const Vec3 e = built().report.fiber_orientation_eigenvalues;
-    CHECK(e.sum() == doctest::Approx(1.0));
+    CHECK(e.sum() == sfrcdem::testing::approx(1.0));
     CHECK(report_from_json(j).particle_count == built().report.particle_count);
   }
 }

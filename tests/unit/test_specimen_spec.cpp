@@ -2,6 +2,8 @@
 // (straight and hooked chains, their clump templates, orientation sampling, flexible clusters).
 #include <doctest/doctest.h>
 
+#include "support/approx.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -39,10 +41,10 @@ TEST_CASE("spec: defaults are valid and survive a JSON round trip") {
   // An empty object is the defaults.
   CHECK(to_json(spec_from_json(Json::object())) == j);
   // The study's dimensions are separate inputs.
-  CHECK(d.domain.diameter == doctest::Approx(0.037));
-  CHECK(d.domain.height == doctest::Approx(0.075));
-  CHECK(d.matrix.min_radius == doctest::Approx(0.45e-3));
-  CHECK(d.matrix.max_radius == doctest::Approx(0.72e-3));
+  CHECK(d.domain.diameter == sfrcdem::testing::approx(0.037));
+  CHECK(d.domain.height == sfrcdem::testing::approx(0.075));
+  CHECK(d.matrix.min_radius == sfrcdem::testing::approx(0.45e-3));
+  CHECK(d.matrix.max_radius == sfrcdem::testing::approx(0.72e-3));
 }
 
 TEST_CASE("spec: every section is read, including enums, vectors and sieve pairs") {
@@ -60,10 +62,10 @@ TEST_CASE("spec: every section is read, including enums, vectors and sieve pairs
   const SpecimenSpec s = spec_from_json(j);
   CHECK(s.seed == 77);
   CHECK(s.domain.shape == DomainShape::box);
-  CHECK(s.domain.volume() == doctest::Approx(0.03 * 0.02 * 0.04));
-  CHECK(s.domain.smallest_dimension() == doctest::Approx(0.02));
+  CHECK(s.domain.volume() == sfrcdem::testing::approx(0.03 * 0.02 * 0.04));
+  CHECK(s.domain.smallest_dimension() == sfrcdem::testing::approx(0.02));
   CHECK(s.aggregate.sieve_curve.size() == 2);
-  CHECK(s.aggregate.sieve_curve[1].size == doctest::Approx(0.005));
+  CHECK(s.aggregate.sieve_curve[1].size == sfrcdem::testing::approx(0.005));
   CHECK(s.aggregate.templates.template_count == 3);
   CHECK(s.aggregate.pebble_fill.max_pebbles == 80);
   CHECK(s.fiber.balls_per_fiber == 8);  // aspect ratio of touching balls = ball count
@@ -71,9 +73,9 @@ TEST_CASE("spec: every section is read, including enums, vectors and sieve pairs
   CHECK(s.fiber.orientation == FiberOrientation::aligned);
   CHECK(s.fiber.volume_basis == FiberVolumeBasis::cylinder);
   // Cylinder basis: π r² · 2rN = 3/2 of the balls' volume.
-  CHECK(s.fiber.fiber_volume() == doctest::Approx(1.5 * 8 * s.fiber.ball_volume()));
+  CHECK(s.fiber.fiber_volume() == sfrcdem::testing::approx(1.5 * 8 * s.fiber.ball_volume()));
   CHECK(s.matrix.porosity_tolerance == 0.0);
-  CHECK(s.grouping.bond_gap_ratio == doctest::Approx(0.1));
+  CHECK(s.grouping.bond_gap_ratio == sfrcdem::testing::approx(0.1));
   CHECK(to_json(spec_from_json(to_json(s))) == to_json(s));
 }
 
@@ -156,22 +158,22 @@ TEST_CASE("fiber: a straight chain of touching balls and its exact clump templat
   for (std::size_t k = 0; k < c.size(); ++k) {
     mean += c[k];
     CHECK(c[k].y() == 0.0);
-    if (k) CHECK((c[k] - c[k - 1]).norm() == doctest::Approx(1e-3).epsilon(1e-12));
+    if (k) CHECK((c[k] - c[k - 1]).norm() == sfrcdem::testing::approx(1e-3).epsilon(1e-12));
   }
   CHECK(mean.norm() < 1e-15);
   const double rho = 7800.0, m = rho * 4.0 / 3.0 * std::numbers::pi * std::pow(0.5e-3, 3);
   const core::ClumpTemplate t = fiber_clump_template(g, rho);
   CHECK(t.method == core::MassIntegration::exact_sum);
-  CHECK(t.properties.mass == doctest::Approx(12 * m).epsilon(1e-12));
+  CHECK(t.properties.mass == sfrcdem::testing::approx(12 * m).epsilon(1e-12));
   // Axial moment: N·⅖mr²; transverse: N·⅖mr² + Σ m x_k².
   double sum_x2 = 0.0;
   for (const Vec3& p : c) sum_x2 += p.x() * p.x();
-  CHECK(t.principal.moments[0] == doctest::Approx(12 * 0.4 * m * 0.25e-6).epsilon(1e-9));
-  CHECK(t.principal.moments[2] == doctest::Approx(12 * 0.4 * m * 0.25e-6 + m * sum_x2).epsilon(1e-9));
+  CHECK(t.principal.moments[0] == sfrcdem::testing::approx(12 * 0.4 * m * 0.25e-6).epsilon(1e-9));
+  CHECK(t.principal.moments[2] == sfrcdem::testing::approx(12 * 0.4 * m * 0.25e-6 + m * sum_x2).epsilon(1e-9));
   FiberSpec f;
   f.balls_per_fiber = 12;
-  CHECK(f.axial_length() == doctest::Approx(12e-3));
-  CHECK(f.chain_length() == doctest::Approx(12e-3));
+  CHECK(f.axial_length() == sfrcdem::testing::approx(12e-3));
+  CHECK(f.chain_length() == sfrcdem::testing::approx(12e-3));
 }
 
 TEST_CASE("fiber: hooked ends bend without overlap; the axis stays end to end") {
@@ -186,18 +188,18 @@ TEST_CASE("fiber: hooked ends bend without overlap; the axis stays end to end") 
   for (std::size_t a = 0; a < c.size(); ++a)
     for (std::size_t b = a + 1; b < c.size(); ++b) {
       const double d = (c[b] - c[a]).norm();
-      if (b == a + 1) CHECK(d == doctest::Approx(1e-3).epsilon(1e-12));
+      if (b == a + 1) CHECK(d == sfrcdem::testing::approx(1e-3).epsilon(1e-12));
       else CHECK(d > 1e-3);  // no two balls overlap
     }
   // Both hooks bend to +y by h·2r·sin α, and the end-to-end vector is along x.
-  CHECK(c.front().y() == doctest::Approx(c.back().y()));
-  CHECK(c.front().y() - c[10].y() == doctest::Approx(2 * 1e-3 * std::sin(std::numbers::pi / 4)));
+  CHECK(c.front().y() == sfrcdem::testing::approx(c.back().y()));
+  CHECK(c.front().y() - c[10].y() == sfrcdem::testing::approx(2 * 1e-3 * std::sin(std::numbers::pi / 4)));
   FiberSpec f;
   f.balls_per_fiber = 20;
   f.shape = FiberShape::hooked;
   f.hook_balls = 2;
   f.hook_angle = 45.0;
-  CHECK(f.axial_length() == doctest::Approx((c.back().x() - c.front().x()) + 1e-3).epsilon(1e-12));
+  CHECK(f.axial_length() == sfrcdem::testing::approx((c.back().x() - c.front().x()) + 1e-3).epsilon(1e-12));
   CHECK(f.max_extent() > f.axial_length());
   CHECK_NOTHROW(fiber_clump_template(g, 7800.0));
   // Too many hook links for the ball count.
@@ -219,8 +221,8 @@ TEST_CASE("fiber: rotations, links and orientation sampling") {
   std::vector<Vec3> d;
   for (int k = 0; k < 20000; ++k) d.push_back(sample_fiber_direction(rng, iso));
   const Vec3 e = symmetric_eigenvalues(orientation_tensor(d));
-  for (int k = 0; k < 3; ++k) CHECK(e[k] == doctest::Approx(1.0 / 3.0).epsilon(0.03));
-  CHECK(orientation_tensor(d).trace() == doctest::Approx(1.0));
+  for (int k = 0; k < 3; ++k) CHECK(e[k] == sfrcdem::testing::approx(1.0 / 3.0).epsilon(0.03));
+  CHECK(orientation_tensor(d).trace() == sfrcdem::testing::approx(1.0));
 
   FiberSpec aligned;
   aligned.orientation = FiberOrientation::aligned;
@@ -231,9 +233,9 @@ TEST_CASE("fiber: rotations, links and orientation sampling") {
   const Mat3 a = orientation_tensor(d);
   const Vec3 ea = symmetric_eigenvalues(a);
   // E[(u·a)²] = 1 − 2/κ + O(e^{−2κ}) for the axial von Mises–Fisher law.
-  CHECK(ea[2] == doctest::Approx(1.0 - 2.0 / 100.0).epsilon(0.005));
+  CHECK(ea[2] == sfrcdem::testing::approx(1.0 - 2.0 / 100.0).epsilon(0.005));
   const Vec3 axis = aligned.axis.normalized();
-  CHECK(axis.dot(a * axis) == doctest::Approx(ea[2]).epsilon(1e-3));
+  CHECK(axis.dot(a * axis) == sfrcdem::testing::approx(ea[2]).epsilon(1e-3));
 }
 
 TEST_CASE("fiber: a rigid fibre becomes a flexible cluster bonded link by link") {
