@@ -28,12 +28,12 @@ concept ContactLaw = requires(const typename L::Params& p, const contact::Contac
 };
 
 /// A contact law that can carry a bond: installed by the engine (install_bond) in one of the
-/// BondInstall modes, created unbonded when its group meets a new pair, and asked whether the
+/// BondInstall modes (with the pair's key for per-bond draws), created unbonded when its group meets a new pair, and asked whether the
 /// bond still holds (bond counts, residual-contact ratio).
 template <class L>
 concept BondedContactLaw = ContactLaw<L> && L::bonded &&
     requires(const typename L::Params& p, const contact::ContactGeometry& g, typename L::State& s,
-             const typename L::State& cs, contact::BondInstall how) {
+             const typename L::State& cs, contact::BondInstallation how) {
       { L::initialize(p, g, s, how) };
       { L::initialize_unbonded(p, g, s) };
       { L::is_bonded(cs) } -> std::convertible_to<bool>;

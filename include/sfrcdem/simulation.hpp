@@ -46,6 +46,9 @@ struct SimulationOptions {
   /// bond_only keeps the packing's forces in the linear parts, stress_free starts every bonded
   /// contact at zero force (specimen::make_simulation's choice; docs/contact_laws.md).
   contact::BondInstall bond_install = contact::BondInstall::bond_only;
+  /// Seed of the per-bond random draws (a law's strength scatter): bond (a, b) gets the key
+  /// contact::bond_key(bond_seed, a, b). make_simulation derives it from the specimen's seed.
+  std::uint64_t bond_seed = 0;
 };
 
 /// Result of the critical time-step estimate.
@@ -450,7 +453,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       if constexpr (L::bonded) {
         static_assert(BondedContactLaw<L>, "a law with bonded = true must satisfy sfrcdem::BondedContactLaw");
         typename L::State s;
-        L::initialize(groups_.template params<I>()[choice.params], g, s, options_.bond_install);
+        L::initialize(groups_.template params<I>()[choice.params], g, s,
+                      contact::BondInstallation{options_.bond_install, contact::bond_key(options_.bond_seed, a, b)});
         const std::size_t c = std::get<I>(contacts_).add(a, b, group, choice.params, slot, s);
         if (slot != neighbor::kNoSlot) pair_contact_[slot] = encode(I, c);
       } else {

@@ -3,7 +3,12 @@
 
 #include "support/approx.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <map>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 #include "support/scenes.hpp"
 
@@ -112,4 +117,49 @@ TEST_CASE("bonds installed in bulk, one by one, or by gap give the same simulati
     CHECK(single.particles().x[i] == p0.x[i]);
     CHECK(bulk.particles().fz[i] == p0.fz[i]);
   }
+}
+
+TEST_CASE("scattered bond strengths depend on the bond seed and the pair, not on the order of installation") {
+  const double r = 1e-3;
+  auto make = [&](std::uint64_t seed) {
+    core::ParticleStore store;
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j)
+        for (int k = 0; k < 5; ++k) store.add_ball(ball({2 * r * i, 2 * r * j, 2 * r * k}, r));
+    contact::LinearParallelBondParams bond = reference_bond();
+    bond.bond_strength_scatter = 0.3;
+    Simulation<Laws, integrator::VelocityVerlet> sim(std::move(store), bonded_table(bond), {});
+    sim.options().bond_seed = seed;
+    return sim;
+  };
+  auto forward = make(42);
+  const std::size_t installed = forward.install_bonds(1e-9);
+  REQUIRE(installed == 300);  // 3 · 5 · 5 · 4 lattice links
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  const auto& cf = forward.contacts<LinearParallelBond>();
+  for (std::size_t c = 0; c < cf.size(); ++c) pairs.emplace_back(cf.j[c], cf.i[c]);  // swapped ends
+  std::reverse(pairs.begin(), pairs.end());
+  auto reversed = make(42);
+  reversed.install_bonds(pairs);
+  auto other_seed = make(43);
+  other_seed.install_bonds(1e-9);
+  using Key = std::pair<std::uint32_t, std::uint32_t>;
+  auto factors = [](const auto& sim) {
+    std::map<Key, std::pair<float, float>> m;
+    const auto& cl = sim.template contacts<LinearParallelBond>();
+    for (std::size_t c = 0; c < cl.size(); ++c)
+      m[{std::min(cl.i[c], cl.j[c]), std::max(cl.i[c], cl.j[c])}] = {cl.state[c].tensile_factor,
+                                                                     cl.state[c].cohesion_factor};
+    return m;
+  };
+  const auto f = factors(forward), g = factors(reversed), h = factors(other_seed);
+  REQUIRE(f.size() == installed);
+  CHECK(g == f);
+  std::size_t same = 0, spread = 0;
+  for (const auto& [pair, ft] : f) {
+    same += h.at(pair) == ft;
+    spread += std::abs(ft.first - 1.0f) > 0.05f;
+  }
+  CHECK(same == 0);            // another seed draws every bond anew
+  CHECK(spread > installed / 2);  // and the draws really scatter (|z| > 1/6 for most bonds)
 }

@@ -13,6 +13,7 @@
 // 2 000-step seating stage each).
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -98,6 +99,43 @@ TEST_CASE("uniaxial: an elastic specimen is linear and its E and nu do not depen
                                   << slow.mean_platen_imbalance_before_peak);
   CHECK(fast.max_platen_imbalance_before_peak < 0.15);
   CHECK(slow.mean_platen_imbalance_before_peak < 0.6 * fast.mean_platen_imbalance_before_peak);
+}
+
+TEST_CASE("uniaxial: a ramped start closes the gap as v t^2 / (2 t_r) and sends no stress jump into the specimen") {
+  auto jump_p = elastic_test(0.2);
+  jump_p.max_axial_strain = 6e-4;
+  jump_p.record_interval = 10;
+  auto ramp_p = jump_p;
+  ramp_p.ramp_strain = 2e-4;
+  const auto jump = lab::uniaxial_compression(box(), elastic_groups(), jump_p);
+  const auto ramp = lab::uniaxial_compression(box(), elastic_groups(), ramp_p);
+  // Kinematics: uniform acceleration to v over t_r = 2 eps_r H0 / v, then v.
+  const double rate = ramp.platen_speed / ramp.initial_gap, t_r = 2.0 * ramp_p.ramp_strain / rate;
+  double worst = 0.0;
+  for (const lab::CompressionSample& c : ramp.samples) {
+    if (c.time < 0.2 * t_r) continue;  // the first samples: strains of a few 1e-6, round-off dominated
+    const double expected = c.time <= t_r ? 0.5 * rate * c.time * c.time / t_r : ramp_p.ramp_strain + rate * (c.time - t_r);
+    worst = std::max(worst, std::abs(c.axial_strain - expected) / expected);
+  }
+  MESSAGE("ramp: t_r " << t_r << " s, worst relative strain error " << worst);
+  CHECK(worst < 0.01);  // one step of v/2 in a ramp of ~1000 steps, at most
+  // The jump's stress front: the platen stress runs ahead of E·eps at the start (an inertial
+  // plateau of about rho c v/2), the ramp's does not. Compared over eps < eps_r/2.
+  auto excess = [](const lab::UniaxialCompressionResult& r, double below) {
+    double m = 0.0;
+    for (const lab::CompressionSample& c : r.samples)
+      if (c.axial_strain > 0 && c.axial_strain < below)
+        m = std::max(m, c.axial_stress - r.youngs_modulus * c.axial_strain);
+    return m;
+  };
+  const double e_jump = excess(jump, 1e-4), e_ramp = excess(ramp, 1e-4);
+  MESSAGE("stress above E eps below eps 1e-4: jump " << e_jump / 1e6 << " MPa, ramp " << e_ramp / 1e6
+                                                       << " MPa; E " << jump.youngs_modulus / 1e9 << " / "
+                                                       << ramp.youngs_modulus / 1e9 << " GPa");
+  CHECK(e_jump > 0.0);
+  CHECK(e_ramp < 0.5 * e_jump);
+  // The elastic answer is the same (measured 18.36 / 18.66 GPa: the jump's plateau tilts its fit).
+  CHECK(ramp.youngs_modulus == approx(jump.youngs_modulus).epsilon(0.03));
 }
 
 TEST_CASE("uniaxial: E doubles when the moduli double and nu stays") {

@@ -5,9 +5,14 @@
 #include <doctest/doctest.h>
 
 #include "support/approx.hpp"
+#include "support/errors.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <string>
+#include <utility>
 
 #include "sfrcdem/concepts.hpp"
 #include "sfrcdem/contact/linear_parallel_bond.hpp"
@@ -438,4 +443,111 @@ TEST_CASE("parallel bond: the linear part parts and touches again under an intac
   }
   CHECK(transition_seen > 0.0);  // the linear part did start and end
   CHECK(pair.tally.dashpot > 0.0);
+}
+
+// ---- strength scatter (bond_strength_scatter: PC2004's "mean ± std. dev." bond strengths) ----
+
+namespace {
+/// The (tensile, cohesion) factors a bond with installation key `key` draws.
+std::pair<double, double> drawn_factors(const contact::LinearParallelBondParams& p, std::uint64_t key) {
+  Ball a, b;
+  b.x = Vec3(2 * kR + kGap0, 0, 0);
+  LinearParallelBond::State s;
+  LinearParallelBond::initialize(p, geometry(a, b, kDt), s, contact::BondInstallation{contact::BondInstall::bond_only, key});
+  return {s.tensile_factor, s.cohesion_factor};
+}
+}  // namespace
+
+TEST_CASE("parallel bond: strength scatter is a truncated normal of the stated coefficient of variation") {
+  auto p = reference_params();
+  const double cv = 0.3;
+  p.bond_strength_scatter = cv;
+  p.validate("test.");
+  // Moments of the standard normal truncated to [-2, 2]: mean 0, variance 1 - 4 phi(2)/(Phi(2) - Phi(-2)).
+  const double phi2 = std::exp(-2.0) / std::sqrt(2.0 * std::numbers::pi);
+  const double sd_truncated = std::sqrt(1.0 - 4.0 * phi2 / std::erf(2.0 / std::sqrt(2.0)));  // 0.8796
+  const int n = 20000;
+  double st = 0, sc = 0, stt = 0, scc = 0, stc = 0, lo = 1e300, hi = -1e300;
+  for (int k = 0; k < n; ++k) {
+    // Keys as the engine makes them: seed 7, neighbouring particle pairs.
+    const auto [t, c] = drawn_factors(p, contact::bond_key(7, k, k + 1 + k % 5));
+    st += t, sc += c, stt += t * t, scc += c * c, stc += t * c;
+    lo = std::min({lo, t, c}), hi = std::max({hi, t, c});
+  }
+  const double mt = st / n, mc = sc / n;
+  const double vt = stt / n - mt * mt, vc = scc / n - mc * mc;
+  const double corr = (stc / n - mt * mc) / std::sqrt(vt * vc);
+  MESSAGE("factors: mean ", mt, " / ", mc, ", sd ", std::sqrt(vt), " / ", std::sqrt(vc), " (expected ",
+          cv * sd_truncated, "), range [", lo, ", ", hi, "], correlation ", corr);
+  const double mean_bound = 4.0 * cv * sd_truncated / std::sqrt(double(n));  // 4 standard errors
+  CHECK(std::abs(mt - 1.0) < mean_bound);
+  CHECK(std::abs(mc - 1.0) < mean_bound);
+  CHECK(std::sqrt(vt) == sfrcdem::testing::approx(cv * sd_truncated).epsilon(0.03));
+  CHECK(std::sqrt(vc) == sfrcdem::testing::approx(cv * sd_truncated).epsilon(0.03));
+  CHECK(std::abs(corr) < 4.0 / std::sqrt(double(n)));  // tensile and cohesion drawn independently
+  CHECK(lo >= 1.0 - 2.0 * cv - 1e-6);                 // truncated at ±2 std (float storage)
+  CHECK(hi <= 1.0 + 2.0 * cv + 1e-6);
+  CHECK(lo < 1.0 - 1.9 * cv);                          // and the tails are really used
+  CHECK(hi > 1.0 + 1.9 * cv);
+
+  // A pure function of the key, symmetric in the two particles; no scatter gives the mean.
+  CHECK(drawn_factors(p, contact::bond_key(7, 3, 9)) == drawn_factors(p, contact::bond_key(7, 9, 3)));
+  CHECK(drawn_factors(p, contact::bond_key(7, 3, 9)) != drawn_factors(p, contact::bond_key(8, 3, 9)));
+  p.bond_strength_scatter = 0.0;
+  CHECK(drawn_factors(p, contact::bond_key(7, 3, 9)) == std::pair<double, double>{1.0, 1.0});
+}
+
+TEST_CASE("parallel bond: a scattered bond breaks at its own strength in tension and in shear") {
+  auto p = reference_params();
+  p.bond_strength_scatter = 0.4;
+  // Find a weak-in-tension and a strong-in-shear draw, so the test can tell them from the mean.
+  std::uint64_t key = 0;
+  for (std::uint64_t k = 0;; ++k) {
+    const auto [t, c] = drawn_factors(p, contact::bond_key(1, k, k + 1));
+    if (t < 0.8 && c > 1.2) {
+      key = contact::bond_key(1, k, k + 1);
+      break;
+    }
+  }
+  const auto [ft, fc] = drawn_factors(p, key);
+  const contact::BondInstallation install{contact::BondInstall::bond_only, key};
+  {  // direct tension: breaks at ft·σc·A
+    Pair pair(p);
+    LinearParallelBond::initialize(pair.p, pair.g, pair.s, install);
+    double force_before = 0.0;
+    while (pair.bonded() && pair.steps < 20000) {
+      force_before = -pair.f.force.x();
+      pair.step(pair.b.x + Vec3(1e-10, 0, 0));
+    }
+    REQUIRE_FALSE(pair.bonded());
+    CHECK(force_before == sfrcdem::testing::approx(ft * 5e6 * kA).epsilon(5e-3));
+    CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(ft * 5e6).epsilon(1e-6));
+    CHECK(LinearParallelBond::stresses(pair.p, pair.s).sigma == 0.0);  // broken: no stresses
+  }
+  {  // pure shear: breaks at fc·c·A (σ_avg ≈ 0)
+    Pair pair(p);
+    LinearParallelBond::initialize(pair.p, pair.g, pair.s, install);
+    const double dphi = 5e-10 / pair.b.x.norm();
+    double shear_before = 0.0;
+    while (pair.bonded() && pair.steps < 20000) {
+      shear_before = pair.f.force.norm();
+      pair.step(pair.orbit((pair.steps + 1) * dphi));
+      if (pair.steps == 10) {  // the reported shear strength is the bond's own
+        CHECK(LinearParallelBond::stresses(pair.p, pair.s).shear_strength ==
+              sfrcdem::testing::approx(fc * 10e6).epsilon(1e-3));
+      }
+    }
+    REQUIRE_FALSE(pair.bonded());
+    CHECK(pair.s.last_break.mode == BreakMode::shear);
+    CHECK(shear_before == sfrcdem::testing::approx(fc * 10e6 * kA).epsilon(5e-3));
+  }
+}
+
+TEST_CASE("parallel bond: a strength scatter that can reach zero is refused by name") {
+  auto p = reference_params();
+  p.bond_strength_scatter = 0.5;
+  const std::string what = sfrcdem::testing::input_error_of([&] { p.validate("groups[0].bonded.params."); });
+  CHECK(sfrcdem::testing::contains(what, "groups[0].bonded.params.bond_strength_scatter"));
+  p.bond_strength_scatter = -0.1;
+  CHECK(sfrcdem::testing::contains(sfrcdem::testing::input_error_of([&] { p.validate("g."); }), "g.bond_strength_scatter"));
 }

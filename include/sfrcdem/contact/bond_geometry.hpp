@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <utility>
 
 #include "sfrcdem/contact/contact_geometry.hpp"
 
@@ -63,6 +64,49 @@ enum class BondInstall : std::uint8_t {
   /// the same way (ContactLaw::start_at_rest), so the specimen carries no locked-in stress.
   stress_free = 1
 };
+
+/// What the engine hands a bonded law when it installs a bond: the mode, and a key that is a
+/// fixed function of the run's bond seed and the two particle indices (Simulation::
+/// install_bond), from which a law draws whatever per-bond random values it needs (strength
+/// scatter, linear_parallel_bond.hpp). The key does not depend on the order the bonds are
+/// installed in or on the thread count, so the same specimen and seed give the same bonds.
+struct BondInstallation {
+  BondInstall how = BondInstall::bond_only;
+  std::uint64_t key = 0;
+  constexpr BondInstallation() = default;
+  constexpr BondInstallation(BondInstall mode, std::uint64_t pair_key = 0) : how(mode), key(pair_key) {}  // NOLINT
+};
+
+namespace bond_detail {
+/// SplitMix64 finaliser (Steele, Lea & Flood 2014): a bijective mix of 64 bits.
+constexpr std::uint64_t mix64(std::uint64_t z) {
+  z += 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+}  // namespace bond_detail
+
+/// Key of the bond between particles a and b for a run seeded `seed`; symmetric in a and b.
+constexpr std::uint64_t bond_key(std::uint64_t seed, std::uint64_t a, std::uint64_t b) {
+  if (a > b) std::swap(a, b);
+  return bond_detail::mix64(bond_detail::mix64(seed) ^ bond_detail::mix64((a << 32) ^ b ^ 0xD1B54A32D192ED03ull));
+}
+
+/// A standard normal variate truncated to [−2, 2] (resampled outside), drawn from `key` and a
+/// per-quantity `stream`: Box–Muller on two uniforms of the mixed key, counter-advanced until the
+/// draw falls inside, so it is a pure function of (key, stream).
+inline double truncated_normal(std::uint64_t key, std::uint64_t stream) {
+  std::uint64_t z = bond_detail::mix64(key ^ bond_detail::mix64(stream + 0x632BE59BD9B4E019ull));
+  for (;;) {
+    const std::uint64_t u1 = bond_detail::mix64(z), u2 = bond_detail::mix64(z + 1);
+    z += 2;
+    const double a = (static_cast<double>(u1 >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
+    const double b = static_cast<double>(u2 >> 11) * 0x1.0p-53;
+    const double x = std::sqrt(-2.0 * std::log(a)) * std::cos(2.0 * std::numbers::pi * b);
+    if (x >= -2.0 && x <= 2.0) return x;
+  }
+}
 
 /// Why a bond was removed. `tension` and `softening_exhausted` are both tensile cracks (PFC
 /// reports mode 1 for both); the distinction tells a brittle break from a ductile one.

@@ -59,6 +59,10 @@ struct LinearParallelBondParams : LinearParams {
   double bond_cohesion = 0.0;               ///< c̄ [Pa] (PFC pb_coh)
   double bond_friction_angle = 0.0;         ///< φ̄ [deg] (PFC pb_fa)
   double moment_contribution_factor = 1.0;  ///< β̄ [-] (PFC pb_mcf), scales the moment terms of σ̄, τ̄
+  /// Coefficient of variation [-] of σ̄c and c̄ over the group's bonds (PC2004's "mean ± std.
+  /// dev." strengths): each bond draws its two strengths independently, normal with this
+  /// std/mean, truncated at ±2 std; 0 (the default) gives every bond the mean. < 0.5.
+  double bond_strength_scatter = 0.0;
 
   static constexpr auto bond_fields() {
     using detail::Bound;
@@ -73,7 +77,8 @@ struct LinearParallelBondParams : LinearParams {
         field("bond_tensile_strength", &P::bond_tensile_strength, Bound::non_negative, "Pa"),
         field("bond_cohesion", &P::bond_cohesion, Bound::non_negative, "Pa"),
         field("bond_friction_angle", &P::bond_friction_angle, Bound::non_negative, "deg"),
-        field("moment_contribution_factor", &P::moment_contribution_factor, Bound::unit_interval, "-")};
+        field("moment_contribution_factor", &P::moment_contribution_factor, Bound::unit_interval, "-"),
+        field("bond_strength_scatter", &P::bond_strength_scatter, Bound::non_negative, "-")};
   }
   /// The whole flat table: linear part first, then the bond.
   static constexpr auto fields() { return std::tuple_cat(LinearParams::fields(), bond_fields()); }
@@ -85,6 +90,8 @@ struct LinearParallelBondParams : LinearParams {
     }, bond_fields());
     const std::string c(context);
     require(bond_friction_angle < 90.0, c + "bond_friction_angle", "< 90 degrees", bond_friction_angle);
+    // At ±2 std a coefficient of variation of 0.5 reaches a zero strength.
+    require(bond_strength_scatter < 0.5, c + "bond_strength_scatter", "< 0.5", bond_strength_scatter);
     // A bond without normal stiffness carries nothing and can never break: an input mistake.
     require(bond_effective_modulus > 0.0 || bond_normal_stiffness > 0.0, c + "bond_normal_stiffness",
             "> 0 (or set bond_effective_modulus > 0)", bond_normal_stiffness);
@@ -100,6 +107,8 @@ struct LinearParallelBondState {
   Vec3 bond_shear_force = Vec3::Zero();     ///< F̄s on piece 2 [N], in the contact plane
   double bond_twisting_moment = 0.0;        ///< M̄t [N·m], component along n of the moment on piece 2
   Vec3 bond_bending_moment = Vec3::Zero();  ///< M̄b on piece 2 [N·m], in the contact plane
+  float tensile_factor = 1.0f;              ///< this bond's σ̄c / the group's (bond_strength_scatter)
+  float cohesion_factor = 1.0f;             ///< this bond's c̄ / the group's
   BondStatus status = BondStatus::never_bonded;
   BondBreak last_break;                     ///< filled on the break step; the engine clears `pending`
 };
@@ -115,11 +124,16 @@ struct LinearParallelBond {
   /// force, status bonded. With BondInstall::stress_free the linear part also starts at zero
   /// force at the installed overlap (incremental normal update from here on), so the whole
   /// contact is stress free; with bond_only it carries k_n·δ of the overlap it has.
+  /// With bond_strength_scatter > 0 the bond's strengths are drawn from the installation key.
   static void initialize(const Params& p, const ContactGeometry& g, State& s,
-                         BondInstall how = BondInstall::bond_only) {
+                         BondInstallation install = BondInstall::bond_only) {
     initialize_unbonded(p, g, s);
     s.status = BondStatus::bonded;
-    if (how == BondInstall::stress_free) {
+    if (p.bond_strength_scatter > 0.0) {
+      s.tensile_factor = static_cast<float>(1.0 + p.bond_strength_scatter * truncated_normal(install.key, 1));
+      s.cohesion_factor = static_cast<float>(1.0 + p.bond_strength_scatter * truncated_normal(install.key, 2));
+    }
+    if (install.how == BondInstall::stress_free) {
       s.linear.incremental = true;
       s.linear.active = LinearPart::engaged(p, g);  // engaged at zero force: no onset this step
     }
@@ -137,6 +151,7 @@ struct LinearParallelBond {
       s.bond_ks = p.bond_shear_stiffness;
     }
     clear_bond(s);
+    s.tensile_factor = s.cohesion_factor = 1.0f;
     s.status = BondStatus::never_bonded;
     s.last_break = {};
   }
@@ -207,13 +222,15 @@ struct LinearParallelBond {
   /// σ̄, τ̄, σ_avg, τ̄c of the current bond (PFC pb_sigma, pb_tau, pb_shear); zero when unbonded.
   static BondStresses stresses(const Params& p, const State& s) {
     if (s.status != BondStatus::bonded) return {};
-    return bond_stresses(s.section, strength(p), p.moment_contribution_factor, s.bond_normal_force,
+    return bond_stresses(s.section, strength(p, s), p.moment_contribution_factor, s.bond_normal_force,
                          s.bond_shear_force, s.bond_twisting_moment, s.bond_bending_moment);
   }
 
  private:
-  static BondStrength strength(const Params& p) {
-    return BondStrength::of(p.bond_tensile_strength, p.bond_cohesion, p.bond_friction_angle);
+  /// This bond's strengths (the group's, times its draw).
+  static BondStrength strength(const Params& p, const State& s) {
+    return BondStrength::of(p.bond_tensile_strength * s.tensile_factor, p.bond_cohesion * s.cohesion_factor,
+                            p.bond_friction_angle);
   }
 
   static double bond_energy(const State& s, double fn, const Vec3& fs, double mt, const Vec3& mb) {
@@ -250,7 +267,7 @@ struct LinearParallelBond {
     const double mt = mt_old - s.bond_ks * b.polar * dth_t;
     const Vec3 mb = mb_old - s.bond_kn * b.inertia * dth_b;
 
-    const BondStrength st = strength(p);
+    const BondStrength st = strength(p, s);
     const BondStresses str = bond_stresses(b, st, p.moment_contribution_factor, fn, fs, mt, mb);
     BreakMode mode = BreakMode::none;
     double exceeded = 0.0;

@@ -160,7 +160,8 @@ struct SoftBond {
 
   /// Installs a bond at the current configuration (PFC `bond` method): stress free. The bond's
   /// springs are the contact's, so both BondInstall modes start the whole contact at zero force.
-  static void initialize(const Params& p, const ContactGeometry& g, State& s, BondInstall = BondInstall::bond_only) {
+  static void initialize(const Params& p, const ContactGeometry& g, State& s,
+                         BondInstallation = BondInstall::bond_only) {
     initialize_unbonded(p, g, s);
     s.status = BondStatus::bonded;
   }

@@ -77,6 +77,9 @@ struct UniaxialCompressionParams {
   double platen_speed = 0.05;             ///< v [m/s], closing speed of the platen gap (used when axial_strain_rate is 0)
   double axial_strain_rate = 0.0;         ///< ε̇ [1/s]; > 0 sets v = ε̇·H0
   bool top_platen_only = false;           ///< false: both platens at v/2; true: the top one at v, the bottom fixed
+  /// ε_r [-]: the platens accelerate uniformly from rest to v while the axial strain reaches ε_r
+  /// (over t_r = 2ε_r·H0/v), so the start sends no velocity jump into the specimen; 0: full speed at once.
+  double ramp_strain = 0.0;
   double local_damping = 0.7;             ///< α [-] of the central-difference scheme (PFC quasi-static default)
   double max_axial_strain = 0.01;         ///< ε_max [-], stop at this axial strain
   double post_peak_stress_fraction = 0.7; ///< f [-]: stop after the peak once σ ≤ f·UCS (0: never)
@@ -114,6 +117,7 @@ struct UniaxialCompressionParams {
     return std::tuple{field("platen_speed", &P::platen_speed, Bound::non_negative, "m/s"),
                       field("axial_strain_rate", &P::axial_strain_rate, Bound::non_negative, "1/s"),
                       field("top_platen_only", &P::top_platen_only, Bound::any, "-"),
+                      field("ramp_strain", &P::ramp_strain, Bound::non_negative, "-"),
                       field("local_damping", &P::local_damping, Bound::unit_interval, "-"),
                       field("max_axial_strain", &P::max_axial_strain, Bound::positive, "-"),
                       field("post_peak_stress_fraction", &P::post_peak_stress_fraction, Bound::unit_interval, "-"),
@@ -352,7 +356,8 @@ class UniaxialCompression {
     z_top_ = sim_.template boundary<1>().shape().point.z();
     h0_ = z_top_ - z_bottom_;
     t0_ = sim_.time();
-    set_loading_velocity();
+    const double ramp_time = 2.0 * params_.ramp_strain * h0_ / speed_;
+    set_loading_velocity(ramp_time > 0 ? 0.0 : 1.0);
     r.initial_gap = h0_;
 
     double mean_r = 0;
@@ -373,6 +378,9 @@ class UniaxialCompression {
     double peak = -1e300;
     const std::uint64_t first = step;
     while (true) {
+      // The ramp: speed ∝ time at the middle of the coming step, so the gap closes by ½·v·t²/t_r.
+      if (ramp_time > 0 && sim_.time() - t0_ < ramp_time)
+        set_loading_velocity(std::min(1.0, (sim_.time() - t0_ + 0.5 * dt) / ramp_time));
       advance();
       const std::uint64_t loading = step - first;
       const double strain = axial_strain();
@@ -437,13 +445,15 @@ class UniaxialCompression {
   double z_bottom_ = 0, z_top_ = 0, h0_ = 0, area_ = 0, speed_ = 0, t0_ = 0;
   uniaxial_detail::LateralGauge gauge_;
 
-  void set_loading_velocity() {
+  /// Platen velocities at `fraction` of the loading speed.
+  void set_loading_velocity(double fraction) {
+    const double v = fraction * speed_;
     if (params_.top_platen_only) {
       sim_.template boundary<0>().set_velocity(Vec3::Zero());
-      sim_.template boundary<1>().set_velocity(Vec3(0, 0, -speed_));
+      sim_.template boundary<1>().set_velocity(Vec3(0, 0, -v));
     } else {
-      sim_.template boundary<0>().set_velocity(Vec3(0, 0, 0.5 * speed_));
-      sim_.template boundary<1>().set_velocity(Vec3(0, 0, -0.5 * speed_));
+      sim_.template boundary<0>().set_velocity(Vec3(0, 0, 0.5 * v));
+      sim_.template boundary<1>().set_velocity(Vec3(0, 0, -0.5 * v));
     }
   }
 

@@ -58,6 +58,7 @@ enum SeedStream : std::uint64_t {
   kPositionStream = 3,   ///< aggregate positions
   kFiberStream = 4,      ///< fibre directions, rolls and positions
   kMatrixStream = 5,     ///< matrix radii and initial positions
+  kBondStream = 6,       ///< per-bond draws of the bonded laws (strength scatter), make_simulation
 };
 
 /// The aggregate templates of a spec: the same shapes every time for the same seed.
@@ -152,6 +153,7 @@ SpecimenSimulation<Integ, Boundaries...> make_simulation(const Specimen& s, Spec
     widest = std::max(widest, (p.position(b.a) - p.position(b.b)).norm() - p.radius[b.a] - p.radius[b.b]);
   sim.options().skin = std::max({sim.options().skin, 1.1 * widest, 0.1 * r_min});
   sim.options().bond_install = install;
+  sim.options().bond_seed = derive_seed(s.spec.seed, kBondStream);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   pairs.reserve(s.bonds.size());
   for (const BondPair& b : s.bonds) pairs.emplace_back(b.a, b.b);
