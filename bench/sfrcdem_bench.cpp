@@ -355,17 +355,11 @@ struct Timeline {
   void stamp(Mark m) { t[m] = Clock::now(); }
 };
 
-template <class Inner, bool = requires { Inner::clears_forces; }>
-struct ClearsForcesTag {};
 template <class Inner>
-struct ClearsForcesTag<Inner, true> {
-  static constexpr bool clears_forces = Inner::clears_forces;
-};
-
-template <class Inner>
-class TimedIntegrator : public ClearsForcesTag<Inner> {
+class TimedIntegrator {
  public:
   static constexpr bool synchronized_velocities = Inner::synchronized_velocities;
+  static constexpr bool clears_forces = Inner::clears_forces;
   static constexpr const char* name = Inner::name;
   TimedIntegrator(Inner inner, Timeline* timeline) : inner_(std::move(inner)), timeline_(timeline) {}
   void pre_force(sfrcdem::core::ParticleStore& p, double dt) {
@@ -381,19 +375,14 @@ class TimedIntegrator : public ClearsForcesTag<Inner> {
   double dissipated_energy() const { return inner_.dissipated_energy(); }
   double constraint_work() const { return inner_.constraint_work(); }
 
-  // The optional hooks the engine looks for (simulation.hpp), forwarded so that the
-  // instrumented simulation takes exactly the code paths of the plain one (clears_forces
-  // comes from the base, which declares it only if Inner does: the engine tests presence).
-  double max_speed_squared() const
-    requires requires(const Inner& i) { i.max_speed_squared(); }
-  {
-    return inner_.max_speed_squared();
-  }
-  void start(sfrcdem::core::ParticleStore& p, double dt)
-    requires requires(Inner& i, sfrcdem::core::ParticleStore& s) { i.start(s, dt); }
-  {
-    inner_.start(p, dt);
-  }
+  // The other hooks of sfrcdem::Integrator, forwarded so that the instrumented simulation
+  // takes exactly the code paths of the plain one.
+  double max_speed_squared() const { return inner_.max_speed_squared(); }
+  void start(sfrcdem::core::ParticleStore& p, double dt) { inner_.start(p, dt); }
+  template <class Writer>
+  void save(Writer& w) const { inner_.save(w); }
+  template <class Reader>
+  void load(Reader& r) { inner_.load(r); }
   const Inner& inner() const { return inner_; }
 
  private:
@@ -405,9 +394,19 @@ template <Timeline::Mark M>
 class Probe {
  public:
   static constexpr bool is_body_force = false;
+  static constexpr bool has_contacts = false;
   explicit Probe(Timeline* timeline) : timeline_(timeline) {}
   void apply(sfrcdem::core::ParticleStore&, double, double) { timeline_->stamp(M); }
   double work() const { return 0.0; }
+  // A probe only stamps the clock: the other sfrcdem::Boundary hooks do nothing.
+  void prime(sfrcdem::core::ParticleStore&, double) {}
+  void on_neighbor_rebuild(const sfrcdem::core::ParticleStore&, double) {}
+  void add_stiffness(const sfrcdem::core::ParticleStore&, std::vector<double>&, std::vector<double>&) const {}
+  template <class Writer>
+  void save(Writer&) const {}
+  template <class Reader>
+  void load(Reader&) {}
+  std::size_t bytes() const { return 0; }
 
  private:
   Timeline* timeline_;
@@ -521,9 +520,8 @@ Report time_split(const Options& o, const Lattice& lat, std::size_t steps, doubl
   for (std::size_t s = 0; s < o.warmup; ++s) {
     const std::size_t builds = sim.neighbors().builds();
     sim.step(kDt);
-    if constexpr (requires { sim.integrator().max_speed_squared(); })
-      drift_bound = sim.neighbors().builds() != builds ? 0.0
-                                                      : drift_bound + std::sqrt(sim.integrator().max_speed_squared()) * kDt;
+    drift_bound = sim.neighbors().builds() != builds ? 0.0
+                                                    : drift_bound + std::sqrt(sim.integrator().max_speed_squared()) * kDt;
   }
 
   // Stage sums over the window. The middle stage (list staleness check, rebuild, force clear
@@ -533,8 +531,8 @@ Report time_split(const Options& o, const Lattice& lat, std::size_t steps, doubl
   // max|v|·dt since the last build exceeds skin/2, or every step without that bound); steps
   // with a rebuild are charged their excess over the mean of the steps without; a force
   // clear of the same size is timed on its own when the engine does it as a separate pass.
-  constexpr bool has_speed_bound = requires(const TimedIntegrator<Integ>& i) { i.max_speed_squared(); };
-  constexpr bool separate_clear = !requires { TimedIntegrator<Integ>::clears_forces; };
+  constexpr bool has_speed_bound = true;  // every sfrcdem::Integrator reports max_speed_squared
+  constexpr bool separate_clear = !TimedIntegrator<Integ>::clears_forces;
   double integration = 0, middle = 0, walls_s = 0, gravity = 0, rest = 0, check = 0, clear = 0;
   double quiet_net = 0, rebuild_net = 0, bookkeeping = 0;
   std::size_t quiet_steps = 0, rebuild_steps = 0, check_steps = 0;

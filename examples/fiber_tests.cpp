@@ -84,7 +84,7 @@ int run(const examples::Options& opt) {
                    {"description", "groups", "fiber_matrix_bonded", "run_tension", "run_pullout", "fiber_tension",
                     "pullout"});
   const specimen::SpecimenGroups groups =
-      io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(groups_json(config));
+      io::group_table_from_json_as<SfrcGroups>(groups_json(config));
   const auto tension_params = io::params_from_json<lab::FiberTensionParams>(config.at("fiber_tension"), "config.fiber_tension");
   const auto pullout_params = io::params_from_json<lab::PullOutParams>(config.at("pullout"), "config.pullout");
   const bool do_tension = flag(config, "run_tension"), do_pullout = flag(config, "run_pullout");

@@ -1,11 +1,18 @@
 #pragma once
-// The policy contracts. Every policy is a small type checked against one of these concepts
-// where it is plugged in (simulation.hpp) and by static_asserts in tests/unit/test_concepts.cpp.
+// The policy contracts. Every hook the engine (simulation.hpp) calls is named here with its
+// signature, and the engine calls each one unconditionally: a policy that lacks a hook, or
+// spells one differently (`on_neighbour_rebuild`), is not a model of its concept and fails
+// to compile where it is plugged in, instead of being silently skipped. Compile-time choices
+// are traits read by value (`Integ::clears_forces`, `B::is_body_force`, `B::has_contacts`).
+// Checked by static_asserts in simulation.hpp and in tests/unit/test_concepts.cpp.
 #include <concepts>
+#include <cstddef>
 #include <string_view>
+#include <vector>
 
 #include "sfrcdem/contact/bond_geometry.hpp"
 #include "sfrcdem/contact/contact_geometry.hpp"
+#include "sfrcdem/io/binary.hpp"
 
 namespace sfrcdem {
 
@@ -21,15 +28,20 @@ concept ContactLaw = requires(const typename L::Params& p, const contact::Contac
   { L::initialize(p, g, s) };
   { L::force(p, g, s, dt, tally) } -> std::same_as<contact::ContactForce>;
   { L::keeps_contact(p, g, cs) } -> std::convertible_to<bool>;
+  /// The contact's last half step when the engine ends it (keeps_contact was false).
+  { L::release(p, g, cs, tally) };
   { L::strain_energy(p, cs) } -> std::convertible_to<double>;
   { L::stiffness(p, cs) } -> std::same_as<contact::ContactStiffness>;
   { L::elastic_force(p, cs) } -> std::same_as<contact::ContactForce>;
   { L::start_at_rest(p, g, s) };
+  /// g_r [m]: the law engages at gap ≤ g_r, so the neighbour search reaches that far.
+  { L::reference_gap(p) } -> std::convertible_to<double>;
 };
 
 /// A contact law that can carry a bond: installed by the engine (install_bond) in one of the
-/// BondInstall modes (with the pair's key for per-bond draws), created unbonded when its group meets a new pair, and asked whether the
-/// bond still holds (bond counts, residual-contact ratio).
+/// BondInstall modes (with the pair's key for per-bond draws), created unbonded when its group
+/// meets a new pair, asked whether the bond still holds (bond counts, residual-contact ratio),
+/// and read on the step it breaks (the break record and the bond radius go to the crack log).
 template <class L>
 concept BondedContactLaw = ContactLaw<L> && L::bonded &&
     requires(const typename L::Params& p, const contact::ContactGeometry& g, typename L::State& s,
@@ -37,23 +49,54 @@ concept BondedContactLaw = ContactLaw<L> && L::bonded &&
       { L::initialize(p, g, s, how) };
       { L::initialize_unbonded(p, g, s) };
       { L::is_bonded(cs) } -> std::convertible_to<bool>;
+      { L::break_record(s) } -> std::same_as<contact::BondBreak&>;
+      { L::bond_radius(cs) } -> std::convertible_to<double>;
     };
 
-/// The integrator split of mesa_pd: kick/drift before the forces, kick after.
+/// The integrator split of mesa_pd: kick/drift before the forces, kick after; `start` once
+/// before the first step; the fastest particle's speed² of the last drift (the engine's cheap
+/// neighbour-list staleness bound); `clears_forces`: whether pre_force zeroes the particle forces
+/// (then the engine clears only the clumps' direct loads).
 template <class I, class Store>
-concept Integrator = requires(I& integrator, Store& store, double dt) {
+concept Integrator = requires(I& integrator, const I& ci, Store& store, double dt, io::BinaryWriter& w,
+                              io::BinaryReader& r) {
+  { I::synchronized_velocities } -> std::convertible_to<bool>;
+  { I::clears_forces } -> std::convertible_to<bool>;
+  { integrator.start(store, dt) };
   { integrator.pre_force(store, dt) };
   { integrator.post_force(store, dt) };
-  { I::synchronized_velocities } -> std::convertible_to<bool>;
-  { integrator.dissipated_energy() } -> std::convertible_to<double>;
-  { integrator.constraint_work() } -> std::convertible_to<double>;
+  { ci.max_speed_squared() } -> std::convertible_to<double>;
+  { ci.dissipated_energy() } -> std::convertible_to<double>;
+  { ci.constraint_work() } -> std::convertible_to<double>;
+  { ci.save(w) };
+  { integrator.load(r) };
+};
+
+/// A boundary that holds contacts of its own (walls, bar ends): the ledger lists it as a group.
+template <class B>
+concept ContactBoundary = requires(const B& cb) {
+  { cb.name() } -> std::convertible_to<std::string_view>;
+  { cb.tally() } -> std::convertible_to<contact::EnergyTally>;
+  { cb.strain_energy() } -> std::convertible_to<double>;
 };
 
 /// A boundary adds forces to particles after the contact forces and reports the work it did.
+/// `prime` sets its forces before the first step; `on_neighbor_rebuild` refreshes its contact
+/// candidates; `add_stiffness` adds its contacts to the time-step estimate; `is_body_force`
+/// books its work as E_body (else E_boundary); `has_contacts` requires ContactBoundary too.
 template <class B, class Store>
-concept Boundary = requires(B& boundary, Store& store, double t, double dt) {
-  { boundary.apply(store, t, dt) };
-  { boundary.work() } -> std::convertible_to<double>;
-};
+concept Boundary = requires(B& b, const B& cb, Store& store, const Store& cstore, double t, double dt,
+                            double skin, std::vector<double>& k, io::BinaryWriter& w, io::BinaryReader& r) {
+  { B::is_body_force } -> std::convertible_to<bool>;
+  { B::has_contacts } -> std::convertible_to<bool>;
+  { b.prime(store, dt) };
+  { b.apply(store, t, dt) };
+  { cb.work() } -> std::convertible_to<double>;
+  { b.on_neighbor_rebuild(cstore, skin) };
+  { cb.add_stiffness(cstore, k, k) };
+  { cb.save(w) };
+  { b.load(r) };
+  { cb.bytes() } -> std::convertible_to<std::size_t>;
+} && (!B::has_contacts || ContactBoundary<B>);
 
 }  // namespace sfrcdem

@@ -23,6 +23,7 @@
 #include "sfrcdem/core/contact_list.hpp"
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/group_table.hpp"
+#include "sfrcdem/core/law_set.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/neighbor/verlet_list.hpp"
 #include "sfrcdem/observe/crack_log.hpp"
@@ -31,11 +32,6 @@
 
 namespace sfrcdem {
 
-/// The compile-time set of contact laws of a simulation.
-template <ContactLaw... Laws>
-struct ContactLaws {
-  static constexpr std::size_t size = sizeof...(Laws);
-};
 
 struct SimulationOptions {
   double skin = 0.0;                   ///< Verlet skin [m]; 0 picks 0.1·(mean radius) at the first build
@@ -70,6 +66,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   static_assert(law_count >= 1 && law_count < 16, "between 1 and 15 contact laws");
   static_assert(Integrator<Integ, Store>, "the integrator does not satisfy sfrcdem::Integrator");
   static_assert((Boundary<Boundaries, Store> && ...), "a boundary does not satisfy sfrcdem::Boundary");
+  static_assert(((!Laws::bonded || BondedContactLaw<Laws>) && ...),
+                "a law with bonded = true must satisfy sfrcdem::BondedContactLaw");
 
   Simulation(Store particles, Groups groups, Integ integrator, Boundaries... boundaries)
       : particles_(std::move(particles)),
@@ -79,10 +77,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     tallies_.resize(groups_.groups().size());
     max_reference_gap_ = 0.0;
     for_each_law([&]<std::size_t I>() {
-      for (const auto& p : groups_.template params<I>())
-        if constexpr (requires { p.reference_gap; }) max_reference_gap_ = std::max(max_reference_gap_, p.reference_gap);
-        else if constexpr (requires { p.linear.reference_gap; })
-          max_reference_gap_ = std::max(max_reference_gap_, p.linear.reference_gap);
+      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+      for (const auto& p : groups_.template params<I>()) max_reference_gap_ = std::max(max_reference_gap_, L::reference_gap(p));
     });
     for (std::size_t i = 0; i < particles_.size(); ++i) (void)groups_.group(particles_.phase[i], particles_.phase[i]);
     std::vector<std::string> names;
@@ -228,7 +224,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     time_ += dt;
     ++steps_;
     if (list_is_stale(dt)) rebuild(dt);
-    if constexpr (requires { Integ::clears_forces; }) particles_.clumps.clear_direct();
+    if constexpr (Integ::clears_forces) particles_.clumps.clear_direct();
     else particles_.clear_forces();
     detect_new_contacts(dt);
     for_each_law([&]<std::size_t I>() { law_forces<I>(dt); });
@@ -273,7 +269,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       }
     });
     std::apply([&](const auto&... b) {
-      ([&] { if constexpr (requires { b.add_stiffness(particles_, kt, kr); }) b.add_stiffness(particles_, kt, kr); }(), ...);
+      (b.add_stiffness(particles_, kt, kr), ...);
     }, boundaries_);
     TimeStepEstimate e;
     // A clump sums its pebbles' stiffnesses. Rotation is bounded per principal axis a: a force
@@ -366,8 +362,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     });
     std::apply([&](const auto&... b) {
       ([&] {
-        if constexpr (requires { b.tally(); b.strain_energy(); b.name(); })
-          r.groups.push_back({b.name(), b.strain_energy(), b.tally()});
+        if constexpr (std::remove_cvref_t<decltype(b)>::has_contacts)
+          r.groups.push_back({std::string(b.name()), b.strain_energy(), b.tally()});
         if constexpr (std::remove_cvref_t<decltype(b)>::is_body_force) r.body_work += b.work();
         else r.boundary_work += b.work();
       }(), ...);
@@ -400,9 +396,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       const auto& cl = std::get<I>(contacts_);
       w.vector(cl.i), w.vector(cl.j), w.vector(cl.group), w.vector(cl.params), w.vector(cl.state);
     });
-    if constexpr (requires { integrator_.save(w); }) integrator_.save(w);
-    std::apply([&](const auto&... b) { ([&] { if constexpr (requires { b.save(w); }) b.save(w); }(), ...); },
-               boundaries_);
+    integrator_.save(w);
+    std::apply([&](const auto&... b) { (b.save(w), ...); }, boundaries_);
     cracks_.save(w);
   }
   template <class Reader>
@@ -417,8 +412,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       r.vector(cl.i), r.vector(cl.j), r.vector(cl.group), r.vector(cl.params), r.vector(cl.state);
       cl.pair.assign(cl.i.size(), neighbor::kNoSlot);
     });
-    if constexpr (requires { integrator_.load(r); }) integrator_.load(r);
-    std::apply([&](auto&... b) { ([&] { if constexpr (requires { b.load(r); }) b.load(r); }(), ...); }, boundaries_);
+    integrator_.load(r);
+    std::apply([&](auto&... b) { (b.load(r), ...); }, boundaries_);
     cracks_.load(r);
     neighbors_.invalidate();  // rebuilt (and contacts re-attached) at the next step
   }
@@ -427,8 +422,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::size_t bytes() const {
     std::size_t b = particles_.bytes() + neighbors_.bytes() + pair_contact_.capacity() * sizeof(std::uint32_t);
     for_each_law([&]<std::size_t I>() { b += std::get<I>(contacts_).bytes(); });
-    std::apply([&](const auto&... w) { ([&] { if constexpr (requires { w.bytes(); }) b += w.bytes(); }(), ...); },
-               boundaries_);
+    std::apply([&](const auto&... w) { ((b += w.bytes()), ...); }, boundaries_);
     return b;
   }
 
@@ -476,9 +470,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   /// Calls f.template operator()<I>() for the runtime law index `law`.
   template <class F>
   static void dispatch_law(std::size_t law, F&& f) {
-    for_each_law([&]<std::size_t I>() {
-      if (I == law) f.template operator()<I>();
-    });
+    Groups::visit_law(law, std::forward<F>(f));
   }
 
   /// Before the first step: forces of the initial configuration (contacts found and loaded
@@ -507,11 +499,11 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     start_at_rest_ = false;
     for_each_law([&]<std::size_t I>() { law_forces<I>(dt); });
     std::apply([&](auto&... b) {
-      ([&] { if constexpr (requires { b.prime(particles_, dt); }) b.prime(particles_, dt); }(), ...);
+      (b.prime(particles_, dt), ...);
     }, boundaries_);
     kinematic_scale_ = 1.0;
     tallies_ = kept;  // onset bookings of the priming pass are not energy flows
-    if constexpr (requires { integrator_.start(particles_, dt); }) integrator_.start(particles_, dt);
+    integrator_.start(particles_, dt);
     const observe::EnergyReport r = energy();
     initial_energy_ = r.kinetic + r.strain;
   }
@@ -542,13 +534,11 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   /// that bound stays under skin/2 the list is valid without looking at positions. Clumps place
   /// their pebbles directly, so with clumps the exact displacement check is used.
   bool list_is_stale(double dt) {
-    if constexpr (requires { integrator_.max_speed_squared(); }) {
-      if (particles_.clumps.size() == 0 && neighbors_.particle_count() == particles_.size() &&
-          neighbors_.builds() > 0) {
-        drift_bound_ += std::sqrt(integrator_.max_speed_squared()) * dt;
-        if (drift_bound_ <= 0.5 * neighbors_.skin()) return false;
-        return neighbors_.needs_rebuild(particles_);  // the bound is loose: confirm with positions
-      }
+    if (particles_.clumps.size() == 0 && neighbors_.particle_count() == particles_.size() &&
+        neighbors_.builds() > 0) {
+      drift_bound_ += std::sqrt(integrator_.max_speed_squared()) * dt;
+      if (drift_bound_ <= 0.5 * neighbors_.skin()) return false;
+      return neighbors_.needs_rebuild(particles_);  // the bound is loose: confirm with positions
     }
     return neighbors_.needs_rebuild(particles_);
   }
@@ -573,8 +563,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       }
     });
     std::apply([&](auto&... b) {
-      ([&] { if constexpr (requires { b.on_neighbor_rebuild(particles_, options_.skin); })
-               b.on_neighbor_rebuild(particles_, options_.skin); }(), ...);
+      (b.on_neighbor_rebuild(particles_, options_.skin), ...);
     }, boundaries_);
     if (options_.check_time_step && steps_ > 1) check_time_step(dt);
   }
@@ -630,14 +619,13 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       const contact::ContactGeometry g = geometry(a, b, dt);
       const auto& prm = params[cl.params[c]];
       if (!L::keeps_contact(prm, g, cl.state[c])) {
-        if constexpr (requires { L::release(prm, g, cl.state[c], tallies_[0]); })
-          L::release(prm, g, cl.state[c], tallies_[cl.group[c]]);
+        L::release(prm, g, cl.state[c], tallies_[cl.group[c]]);
         removals_.push_back(c);
         continue;
       }
       const contact::ContactForce f = L::force(prm, g, cl.state[c], dt, tallies_[cl.group[c]]);
       if constexpr (L::bonded) {
-        if (cl.state[c].last_break.pending) log_crack(cl.state[c], g, a, b, cl.group[c]);
+        if (L::break_record(cl.state[c]).pending) log_crack<L>(cl.state[c], g, a, b, cl.group[c]);
       }
       // f acts on piece 2 (b); piece 1 (a) gets the opposite force and moment.
       p.fx[a] -= f.force.x(), p.fy[a] -= f.force.y(), p.fz[a] -= f.force.z();
@@ -651,24 +639,26 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) remove_contact<I>(*it);
   }
 
-  template <class State>
-  void log_crack(State& s, const contact::ContactGeometry& g, std::uint32_t a, std::uint32_t b, std::uint32_t group) {
+  template <BondedContactLaw L>
+  void log_crack(typename L::State& s, const contact::ContactGeometry& g, std::uint32_t a, std::uint32_t b,
+                 std::uint32_t group) {
+    contact::BondBreak& record = L::break_record(s);
     observe::CrackEvent e;
     e.step = steps_;
     e.time = time_;
-    e.mode = s.last_break.mode;
+    e.mode = record.mode;
     e.position = g.point;
     e.normal = g.normal;
-    e.radius = s.section.radius;
+    e.radius = L::bond_radius(s);
     e.particle1 = a, e.particle2 = b;
     e.body1 = particles_.body[a], e.body2 = particles_.body[b];
     e.phase1 = particles_.phase[a], e.phase2 = particles_.phase[b];
     e.group = group;
-    e.sigma = s.last_break.sigma, e.tau = s.last_break.tau;
-    e.strength = s.last_break.strength;
-    e.energy = s.last_break.energy;
+    e.sigma = record.sigma, e.tau = record.tau;
+    e.strength = record.strength;
+    e.energy = record.energy;
     cracks_.record(e);
-    s.last_break.pending = false;
+    record.pending = false;
   }
 
   bool is_bonded_code(std::uint32_t code) const {

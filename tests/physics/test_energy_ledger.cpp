@@ -116,9 +116,12 @@ TEST_CASE("closed box with dashpots, friction and moving walls: the ledger balan
       if (s % 100 == 0) worst = std::max(worst, std::abs(sim.energy().residual()));
     }
     const auto e = sim.energy();
-    MESSAGE("slip ", e.slip, " dashpot ", e.dashpot, " boundary ", e.boundary_work, " worst residual/initial ",
-            worst / e_initial);
+    MESSAGE("slip ", e.slip, " dashpot ", e.dashpot, " boundary ", e.boundary_work, " transition ", e.transition,
+            " worst residual/initial ", worst / e_initial);
     CHECK(e.slip > 0.01 * e_initial);
+    // The term that closes the balance at contact onsets and ends is O(dt) per event: bounded,
+    // so it cannot hide a missing energy flow.
+    CHECK(std::abs(e.transition) < 1e-3 * e_initial);
     CHECK(e.dashpot > 0.01 * e_initial);
     CHECK(std::abs(e.boundary_work) > 1e-3 * e_initial);
     CHECK(worst < 1e-6 * e_initial);
@@ -135,8 +138,10 @@ TEST_CASE("central difference with local damping: the ledger balances") {
   const double e_initial = sim.energy().input();
   for (int s = 0; s < 30000; ++s) sim.step(dt);
   const auto e = sim.energy();
-  MESSAGE("local damping ", e.local_damping, " slip ", e.slip, " residual/initial ", e.residual() / e_initial);
+  MESSAGE("local damping ", e.local_damping, " slip ", e.slip, " transition ", e.transition, " residual/initial ",
+          e.residual() / e_initial);
   CHECK(e.local_damping > 0.1 * e_initial);
+  CHECK(std::abs(e.transition) < 1e-3 * e_initial);
   // Half-step velocities make the kinetic term O(dt) off its synchronized value.
   CHECK(std::abs(e.residual()) < 1e-3 * e_initial);
 }
@@ -154,6 +159,7 @@ TEST_CASE("a point load that changes every step keeps the ledger closed (trapezo
   }
   const auto e = sim.energy();
   CHECK(e.kinetic > 0);
+  CHECK(e.transition == 0.0);  // no contacts: nothing starts or ends
   // Velocity Verlet under a linear ramp: ΔKE = trapezoidal work + dt²/(8m)(F_end² − F_0²).
   const double f_end = m * 10.0 * (sim.time() - dt);
   CHECK(std::abs(e.residual() + dt * dt / (8 * m) * f_end * f_end) < 1e-12 * e.kinetic);

@@ -39,7 +39,7 @@ specimen::SpecimenGroups interface(double cohesion, double tensile, double modul
     lab::set_group_param(t, "fiber", "matrix", which, "friction", friction);
   }
   lab::set_group_param(t, "fiber", "matrix", "bonded", "effective_modulus", modulus);
-  return io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(t);
+  return io::group_table_from_json_as<SfrcGroups>(t);
 }
 constexpr double kRupture = 3500e6 * std::numbers::pi * 0.25e-6;  // σ̄c·πr², the study's fibre [N]
 }  // namespace
@@ -70,8 +70,12 @@ TEST_CASE("pull-out of a weak interface: peak below rupture and capacity, load b
   CHECK(r.initial_slope > r.initial_slope_end);
   CHECK(r.kinetic_to_work_at_peak < 0.02);  // quasi-static
   // Energy: the interface dissipated what the grip put in, and the ledger closes.
-  const double work = r.energy.at("grip_work").get<double>();
-  CHECK(work == approx(r.pullout_work).epsilon(1e-12));
+  // Two independent sums of the grip's work: the load–displacement curve's trapezoid
+  // (pullout_work) and the integrator's constraint work on the imposed-velocity particles
+  // (the ledger's boundary work; the fixed matrix boundary does none).
+  const double work = r.energy.at("boundary_work").get<double>();
+  MESSAGE("grip work: curve " << r.pullout_work << " J, ledger " << work << " J");
+  CHECK(work == approx(r.pullout_work).epsilon(1e-4));  // measured 7e-6 apart
   CHECK(std::abs(r.energy.at("residual").get<double>()) < 0.03 * work);
   const io::Json& fm = r.energy_by_group.at("fiber-matrix");
   CHECK(fm.at("broken").get<double>() + fm.at("softening").get<double>() > 0.0);

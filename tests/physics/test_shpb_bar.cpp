@@ -16,7 +16,7 @@ using namespace sfrcdem::shpb;
 namespace {
 // Relative comparison (doctest's default Approx adds an absolute 1.2e-5, too loose for SI
 // values like strains of 1e-4 or times of 1e-5 s).
-doctest::Approx approx(double v) { return sfrcdem::testing::approx(v).scale(0.0); }
+using sfrcdem::testing::approx;  // purely relative (tests/support/approx.hpp)
 }  // namespace
 
 namespace {
@@ -100,8 +100,7 @@ TEST_CASE("T4: quiet end absorbs a half-sine; a c_p dashpot reflects 7.4 % (nega
   const double r1 = run(1.0, 1.0, nullptr);
   const double r09 = run(0.9, 1.0, nullptr);
   std::printf("T4 quiet end: reflected/incident = %.2e (Courant 1), %.2e (Courant 0.9)\n", r1, r09);
-  CHECK(std::abs(r1) < 1e-2);
-  CHECK(std::abs(r1) < 1e-12);  // the centred c0 dashpot is the exact one-way condition at Courant 1
+  CHECK(std::abs(r1) < 1e-12);  // the centred c0 dashpot is the exact one-way condition at Courant 1 (T4 asks < 1 %)
   CHECK(std::abs(r09) < 1e-2);
 
   const double nu = 0.3;
@@ -154,8 +153,7 @@ TEST_CASE("T5: bar energy is conserved before reflections reach a boundary, and 
       drift = std::max(drift, std::abs(bar.energy() / e_in - 1));
     }
     std::printf("T5 Courant %.1f: energy in %.6g J (continuum %.6g J), max drift %.2e\n", courant, e_in, theory, drift);
-    CHECK(drift < 1e-3);
-    CHECK(drift < 1e-12);  // the staggered energy is leapfrog's exact invariant
+    CHECK(drift < 1e-12);  // the staggered energy is leapfrog's exact invariant (T5 asks ≤ 0.1 %)
     CHECK(e_in == approx(theory).epsilon(1e-3));
     // A free far end is conservative too: the energy stays after the reflection.
     run_until(bar, 0.6e-3);

@@ -16,7 +16,7 @@ using namespace sfrcdem::shpb;
 namespace {
 // Relative comparison (doctest's default Approx adds an absolute 1.2e-5, too loose for SI
 // values like strains of 1e-4 or times of 1e-5 s).
-doctest::Approx approx(double v) { return sfrcdem::testing::approx(v).scale(0.0); }
+using sfrcdem::testing::approx;  // purely relative (tests/support/approx.hpp)
 }  // namespace
 
 namespace {

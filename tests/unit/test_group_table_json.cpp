@@ -16,10 +16,10 @@ using contact::SoftBond;
 
 namespace {
 
-using Table = core::GroupTable<Linear, LinearParallelBond, SoftBond>;
+using Table = SfrcGroups;
 constexpr std::size_t kLinear = 0, kParallelBond = 1, kSoftBond = 2;
 
-Table read(const io::Json& j) { return io::group_table_from_json<Linear, LinearParallelBond, SoftBond>(j); }
+Table read(const io::Json& j) { return io::group_table_from_json_as<Table>(j); }
 
 template <class F>
 std::string message_of(F&& f) {

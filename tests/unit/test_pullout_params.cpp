@@ -70,7 +70,7 @@ TEST_CASE("the axial capacity of an interface bond matches its closed form") {
 TEST_CASE("group-table edits and the interface law are checked, naming the group") {
   io::Json t = io::study_group_table_json();
   lab::set_group_param(t, "matrix", "fiber", "bonded", "bond_cohesion", 1e6);  // either phase order
-  const auto g = io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(t);
+  const auto g = io::group_table_from_json_as<SfrcGroups>(t);
   const auto choice = g.groups()[g.group(specimen::kFiberPhase, specimen::kMatrixPhase)].bonded;
   CHECK(g.params<2>()[choice.params].bond_cohesion == 1e6);
   CHECK(contains(input_error_of([&] { lab::set_group_param(t, "fiber", "aggregate", "bonded", "bond_cohesion", 1.0); }),

@@ -12,7 +12,7 @@ using namespace sfrcdem::shpb;
 namespace {
 // Relative comparison (doctest's default Approx adds an absolute 1.2e-5, too loose for SI
 // values like strains of 1e-4 or times of 1e-5 s).
-doctest::Approx approx(double v) { return sfrcdem::testing::approx(v).scale(0.0); }
+using sfrcdem::testing::approx;  // purely relative (tests/support/approx.hpp)
 }  // namespace
 
 TEST_CASE("T9: CEB-FIP 1990, fib MC2010 and Tedesco-Ross 1998 reproduce VALIDATION 2.4 (f_cs = 40 MPa)") {

@@ -53,7 +53,7 @@ TEST_CASE("large pull-out block: the study's interface outlasts the fibre, a wea
     lab::set_group_param(t, "fiber", "matrix", which, "friction", 0.0);
   }
   const lab::PullOutResult weak = lab::run_pullout(
-      s, p, io::group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(t));
+      s, p, io::group_table_from_json_as<SfrcGroups>(t));
   print("weak interface", weak);
   CHECK_FALSE(weak.fiber_ruptured);
   CHECK(weak.peak_load < weak.fiber_rupture_load);

@@ -62,6 +62,7 @@ class BarInterface {
   using Params = typename Law::Params;
   using ContactLawType = Law;
   static constexpr bool is_body_force = false;
+  static constexpr bool has_contacts = true;  ///< its contacts form a group of the energy ledger
 
   explicit BarInterface(Params params, std::string name = "platen") : params_(params), name_(std::move(name)) {
     params_.validate(name_ + "." + std::string(Law::name) + ".");

@@ -2,6 +2,9 @@
 // Uniform body force m_g·g on every free particle (fixed ones have their motion imposed).
 // Its work is booked as E_body += m_g·g·v^{n+½}·dt, which is exact because the step's
 // displacement is dt·v^{n+½} in both integrators (MODEL.md §5).
+#include <cstddef>
+#include <vector>
+
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/core/vec.hpp"
 
@@ -47,12 +50,17 @@ class Gravity {
     work_ = saved;
   }
   double work() const { return work_; }
+  // No contacts: nothing to refresh at rebuilds, nothing for the time-step estimate.
+  void on_neighbor_rebuild(const core::ParticleStore&, double) {}
+  void add_stiffness(const core::ParticleStore&, std::vector<double>&, std::vector<double>&) const {}
+  std::size_t bytes() const { return 0; }
   template <class Writer>
   void save(Writer& w) const { w.value(g_), w.value(work_); }
   template <class Reader>
   void load(Reader& r) { r.value(g_), r.value(work_); }
   /// Gravity is a body force: the ledger books it as E_body, not E_boundary.
   static constexpr bool is_body_force = true;
+  static constexpr bool has_contacts = false;
   const Vec3& acceleration() const { return g_; }
 
  private:

@@ -13,6 +13,7 @@ namespace sfrcdem::boundary {
 class PointLoads {
  public:
   static constexpr bool is_body_force = true;
+  static constexpr bool has_contacts = false;
 
   /// Adds (or replaces) the load on particle i.
   void set(std::uint32_t i, const Vec3& force, const Vec3& moment = Vec3::Zero()) {
@@ -47,10 +48,14 @@ class PointLoads {
     work_ = saved;
   }
   double work() const { return work_; }
+  // No contacts: nothing to refresh at rebuilds, nothing for the time-step estimate.
+  void on_neighbor_rebuild(const core::ParticleStore&, double) {}
+  void add_stiffness(const core::ParticleStore&, std::vector<double>&, std::vector<double>&) const {}
   template <class Writer>
   void save(Writer& w) const { w.vector(loads_), w.value(work_); }
   template <class Reader>
   void load(Reader& r) { r.vector(loads_), r.value(work_); }
+  std::size_t bytes() const { return loads_.capacity() * sizeof(Load); }
 
  private:
   struct Load {

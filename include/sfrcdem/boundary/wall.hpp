@@ -37,6 +37,7 @@ class Wall {
  public:
   using Params = typename Law::Params;
   static constexpr bool is_body_force = false;
+  static constexpr bool has_contacts = true;  ///< its contacts form a group of the energy ledger
 
   Wall(Shape shape, Params params, std::string name = "wall") : shape_(shape), params_(params), name_(std::move(name)) {
     shape_.validate(name_ + ".");

@@ -74,7 +74,7 @@ struct WallContacts {
     moved_since_build = 0.0;
     built_for = p.size();
     double reach = list_skin;
-    if constexpr (requires { params.reference_gap; }) reach += std::max(0.0, params.reference_gap);
+    reach += std::max(0.0, Law::reference_gap(params));
     std::vector<std::uint32_t> next;
     for (std::size_t i = 0; i < p.size(); ++i)
       if (shape.contact(p.position(i), p.radius[i]).gap < reach) next.push_back(static_cast<std::uint32_t>(i));
@@ -109,7 +109,7 @@ struct WallContacts {
       const double r = p.radius[i];
       const WallPoint w = shape.contact(c, r);
       // Most candidates are near the wall but not on it: reject them before building geometry.
-      if (!active[k] && w.gap > reference_gap(params)) continue;
+      if (!active[k] && w.gap > Law::reference_gap(params)) continue;
       contact::ContactGeometry g;
       g.normal = w.normal;
       g.gap = w.gap;
@@ -128,8 +128,7 @@ struct WallContacts {
         Law::initialize(params, g, states[k]);
         active[k] = 1;
       } else if (!Law::keeps_contact(params, g, states[k])) {
-        if constexpr (requires { Law::release(params, g, states[k], tally); })
-          Law::release(params, g, states[k], tally);
+        Law::release(params, g, states[k], tally);
         active[k] = 0;
         continue;
       }
@@ -144,13 +143,8 @@ struct WallContacts {
   }
 
  private:
-  static double reference_gap(const Params& params) {
-    if constexpr (requires { params.reference_gap; }) return params.reference_gap;
-    else return 0.0;
-  }
   static bool touching(const Params& params, const contact::ContactGeometry& g) {
-    if constexpr (requires { params.reference_gap; }) return g.gap - params.reference_gap <= 0.0;
-    else return g.gap <= 0.0;
+    return g.gap - Law::reference_gap(params) <= 0.0;
   }
 };
 

@@ -239,6 +239,8 @@ struct Linear {
   /// Spring force and moment on piece 2 held by the state, dashpots excluded (stress, force field).
   static ContactForce elastic_force(const Params&, const State& s) { return {LinearPart::elastic_force(s), Vec3::Zero()}; }
   static ContactStiffness stiffness(const Params& p, const State& s) { return LinearPart::stiffness(p, s); }
+  /// g_r [m]: the contact engages at gap ≤ g_r.
+  static double reference_gap(const Params& p) { return p.reference_gap; }
 };
 
 }  // namespace sfrcdem::contact

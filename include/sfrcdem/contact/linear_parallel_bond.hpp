@@ -157,6 +157,12 @@ struct LinearParallelBond {
   }
 
   static bool is_bonded(const State& s) { return s.status == BondStatus::bonded; }
+  /// The record of the break step, which the engine reads and clears (crack log).
+  static BondBreak& break_record(State& s) { return s.last_break; }
+  /// R̄ [m] of the bond's cross section.
+  static double bond_radius(const State& s) { return s.section.radius; }
+  /// g_r [m] of the linear part: it engages at gap ≤ g_r.
+  static double reference_gap(const Params& p) { return p.reference_gap; }
 
   /// Stress-free start of a contact found at the first step: its linear part at zero force at
   /// the current overlap (a bond, if any, is zero-force already).

@@ -194,6 +194,12 @@ struct SoftBond {
   static bool is_bonded(const State& s) {
     return s.status == BondStatus::bonded || s.status == BondStatus::softening;
   }
+  /// The record of the removal step, which the engine reads and clears (crack log).
+  static BondBreak& break_record(State& s) { return s.last_break; }
+  /// R̄ [m] of the bond's cross section.
+  static double bond_radius(const State& s) { return s.section.radius; }
+  /// g_r [m]: the unbonded contact engages at gap ≤ g_r.
+  static double reference_gap(const Params& p) { return p.reference_gap; }
 
   /// Stress-free start of a contact found at the first step: the unbonded springs at zero force
   /// at the current overlap, incremental from there (a bond's springs are zero-force already).

@@ -44,6 +44,15 @@ class GroupTable {
  public:
   static constexpr std::size_t law_count = sizeof...(Laws);
 
+  /// The library's one runtime → compile-time law dispatch: calls f.template operator()<I>()
+  /// with I the law index `law` (a LawChoice::law); nothing for an index outside the set.
+  template <class F>
+  static void visit_law(std::size_t law, F&& f) {
+    [&]<std::size_t... I>(std::index_sequence<I...>) {
+      ((I == law ? static_cast<void>(f.template operator()<I>()) : static_cast<void>(0)), ...);
+    }(std::index_sequence_for<Laws...>{});
+  }
+
   GroupTable() = default;
   explicit GroupTable(std::vector<std::string> phase_names) : phase_names_(std::move(phase_names)) {
     group_of_pair_.assign(phase_names_.size() * phase_names_.size(), -1);

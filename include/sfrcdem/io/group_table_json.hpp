@@ -38,14 +38,12 @@
 #include <vector>
 
 #include "sfrcdem/concepts.hpp"
-#include "sfrcdem/contact/linear.hpp"
-#include "sfrcdem/contact/linear_parallel_bond.hpp"
-#include "sfrcdem/contact/soft_bond.hpp"
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/group_table.hpp"
 #include "sfrcdem/data/calibrated_groups.hpp"
 #include "sfrcdem/data/study_groups.hpp"
 #include "sfrcdem/io/json_params.hpp"
+#include "sfrcdem/sfrc_laws.hpp"
 
 namespace sfrcdem::io {
 
@@ -117,16 +115,10 @@ void read_law(core::GroupTable<Laws...>& table, const Json& j, const std::string
 template <ContactLaw... Laws>
 Json law_to_json(const core::GroupTable<Laws...>& table, const core::LawChoice& choice) {
   Json out;
-  [&]<std::size_t... I>(std::index_sequence<I...>) {
-    (
-        [&] {
-          if (I != choice.law) return;
-          using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-          out = Json{{"law", std::string(L::name)},
-                     {"params", params_to_json(table.template params<I>()[choice.params])}};
-        }(),
-        ...);
-  }(std::index_sequence_for<Laws...>{});
+  core::GroupTable<Laws...>::visit_law(choice.law, [&]<std::size_t I>() {
+    using L = std::tuple_element_t<I, std::tuple<Laws...>>;
+    out = Json{{"law", std::string(L::name)}, {"params", params_to_json(table.template params<I>()[choice.params])}};
+  });
   return out;
 }
 
@@ -187,6 +179,21 @@ core::GroupTable<Laws...> group_table_from_json(const Json& j) {
   return table;
 }
 
+namespace group_table_detail {
+template <class Table>
+struct Reader;
+template <ContactLaw... Laws>
+struct Reader<core::GroupTable<Laws...>> {
+  static core::GroupTable<Laws...> read(const Json& j) { return group_table_from_json<Laws...>(j); }
+};
+}  // namespace group_table_detail
+
+/// group_table_from_json over the laws of a table type, e.g. group_table_from_json_as<SfrcGroups>(j).
+template <class Table>
+Table group_table_from_json_as(const Json& j) {
+  return group_table_detail::Reader<Table>::read(j);
+}
+
 /// Writes `table` in the form group_table_from_json reads (every parameter written out).
 template <ContactLaw... Laws>
 Json group_table_to_json(const core::GroupTable<Laws...>& table) {
@@ -227,17 +234,13 @@ inline Json study_group_table_json() {
 }
 
 /// The study's table over the laws it needs (Table 1), from study_group_table_json().
-inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::SoftBond> study_group_table() {
-  return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(study_group_table_json());
-}
+inline SfrcGroups study_group_table() { return group_table_from_json_as<SfrcGroups>(study_group_table_json()); }
 
 /// The calibrated table (data/calibrated_groups.json): the study's laws and phases with the
 /// micro-parameters the calibration chain fitted to mortar, concrete and pull-out targets
 /// (docs/calibration.md; `calibrate_chain` writes it).
 inline Json calibrated_group_table_json() { return Json::parse(data::calibrated_groups_json); }
-inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::SoftBond> calibrated_group_table() {
-  return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(calibrated_group_table_json());
-}
+inline SfrcGroups calibrated_group_table() { return group_table_from_json_as<SfrcGroups>(calibrated_group_table_json()); }
 
 /// A config's group table in JSON form: "calibrated", "study" or a table object (as below).
 inline Json named_or_group_table_json(const Json& j, const std::string& path) {
@@ -254,10 +257,8 @@ inline Json named_or_group_table_json(const Json& j, const std::string& path) {
 /// A config's group table over [Linear, LinearParallelBond, SoftBond]: the string "calibrated"
 /// for calibrated_group_table(), "study" for study_group_table() (the tables as printed), or a
 /// table object in the form group_table_from_json reads. `path` names the config key in errors.
-inline core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::SoftBond> study_or_group_table(
-    const Json& j, const std::string& path) {
-  return group_table_from_json<contact::Linear, contact::LinearParallelBond, contact::SoftBond>(
-      named_or_group_table_json(j, path));
+inline SfrcGroups study_or_group_table(const Json& j, const std::string& path) {
+  return group_table_from_json_as<SfrcGroups>(named_or_group_table_json(j, path));
 }
 
 }  // namespace sfrcdem::io

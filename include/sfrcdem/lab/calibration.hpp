@@ -262,9 +262,7 @@ core::GroupTable<Laws...> transform_groups(const core::GroupTable<Laws...>& tabl
     for (const bool bonded : {false, true}) {
       const core::LawChoice& c = bonded ? g.bonded : g.unbonded;
       if (!c.valid()) continue;
-      [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((I == c.law ? copy.template operator()<I>(g, c, bonded) : void()), ...);
-      }(std::index_sequence_for<Laws...>{});
+      core::GroupTable<Laws...>::visit_law(c.law, [&]<std::size_t I>() { copy.template operator()<I>(g, c, bonded); });
     }
   return out;
 }
@@ -339,13 +337,10 @@ double group_stiffness_ratio(const core::GroupTable<Laws...>& table, const std::
     if (g.name != name) continue;
     for (const core::LawChoice* c : {&g.unbonded, &g.bonded}) {
       if (!c->valid()) continue;
-      [&]<std::size_t... I>(std::index_sequence<I...>) {
-        (([&] {
-           if (I != c->law) return;
-           const auto& p = table.template params<I>()[c->params];
-           if constexpr (requires { p.stiffness_ratio; }) kappa = p.stiffness_ratio;
-         }()), ...);
-      }(std::index_sequence_for<Laws...>{});
+      core::GroupTable<Laws...>::visit_law(c->law, [&]<std::size_t I>() {
+        const auto& p = table.template params<I>()[c->params];
+        if constexpr (requires { p.stiffness_ratio; }) kappa = p.stiffness_ratio;
+      });
     }
   }
   return kappa;

@@ -432,8 +432,7 @@ inline PullOutResult run_pullout(const PullOutSpecimen& ps, const PullOutParams&
   const auto start = std::chrono::steady_clock::now();
   const std::uint32_t g_fm = groups.group(specimen::kFiberPhase, specimen::kMatrixPhase);
   const std::uint32_t g_ff = groups.group(specimen::kFiberPhase, specimen::kFiberPhase);
-  if (groups.groups()[g_fm].bonded.law != core::law_index<contact::SoftBond, contact::Linear,
-                                                           contact::LinearParallelBond, contact::SoftBond>())
+  if (groups.groups()[g_fm].bonded.law != specimen::SpecimenLaws::index_of<contact::SoftBond>)
     throw InputError("groups." + groups.groups()[g_fm].name + ".bonded must be a soft_bond (the fibre-matrix interface)");
   const contact::LinearParallelBondParams fiber_bond = group_bond_params(groups, groups.groups()[g_ff].name);
 

@@ -127,8 +127,9 @@ inline std::vector<Polyhedron> aggregate_polyhedra(const Specimen& s) {
 
 // ---- a ready simulation -------------------------------------------------------------------------
 
-using SpecimenLaws = ContactLaws<contact::Linear, contact::LinearParallelBond, contact::SoftBond>;
-using SpecimenGroups = core::GroupTable<contact::Linear, contact::LinearParallelBond, contact::SoftBond>;
+/// A specimen's simulations use the study's law set (sfrc_laws.hpp).
+using SpecimenLaws = SfrcLaws;
+using SpecimenGroups = SfrcGroups;
 template <class Integ, class... Boundaries>
 using SpecimenSimulation = Simulation<SpecimenLaws, Integ, Boundaries...>;
 
