@@ -11,6 +11,12 @@ endmacro()
 sfrcdem_require(Eigen3 libeigen3-dev)
 sfrcdem_require(xsimd libxsimd-dev)
 sfrcdem_require(nlohmann_json nlohmann-json3-dev)
+# xxHash is used header-only (XXH_INLINE_ALL, io/sealed_file.hpp): only its header is needed.
+find_path(SFRCDEM_XXHASH_INCLUDE_DIR xxhash.h)
+if(NOT SFRCDEM_XXHASH_INCLUDE_DIR)
+  message(FATAL_ERROR "sfrcdem needs xxHash's header: install the Debian package 'libxxhash-dev' "
+                      "(apt-get install libxxhash-dev), or run scripts/install-deps.sh")
+endif()
 
 # Debian's xsimd 8.1 exports a target that links 'xtl', a library Debian does not ship;
 # xsimd itself is header-only, so the link item is dropped.

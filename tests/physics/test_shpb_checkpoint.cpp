@@ -4,6 +4,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
 #include <stdexcept>
 
 #include <sfrcdem/io/checkpoint.hpp>
@@ -136,5 +139,32 @@ TEST_CASE("an SHPB specimen alone cannot be checkpointed, and a checkpoint of an
   SplitHopkinsonBar<Sim> different(other, breaking_lattice());
   CHECK_THROWS_WITH(different.load_checkpoint(dir / "shpb.bin"), doctest::Contains("another time step"));
   CHECK_THROWS_AS(test.load_checkpoint(dir / "missing.bin"), InputError);
+  // Sealed (io/sealed_file.hpp): one flipped byte anywhere, a truncation, or a simulation
+  // checkpoint in its place is refused, naming the file.
+  const std::string good = [&] {
+    std::ifstream in(dir / "shpb.bin", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }();
+  auto refused = [&](const std::string& bytes, const std::string& why) {
+    {
+      std::ofstream out(dir / "bad.bin", std::ios::binary | std::ios::trunc);
+      out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+    SplitHopkinsonBar<Sim> fresh(setup(), breaking_lattice());
+    try {
+      fresh.load_checkpoint(dir / "bad.bin");
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      return what.find((dir / "bad.bin").string()) != std::string::npos && what.find(why) != std::string::npos;
+    }
+    return false;
+  };
+  for (const std::size_t at : {std::size_t{3}, std::size_t{40}, good.size() / 3, good.size() / 2, good.size() - 1}) {
+    std::string bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ 0x10);
+    CHECK(refused(bad, at < 8 ? "not an sfrcdem file" : "checksum mismatch"));
+  }
+  CHECK(refused(good.substr(0, good.size() - 100), "truncated"));
+  CHECK(refused(io::seal(io::kSimulationCheckpoint, "x"), "is a simulation checkpoint file, not a shpb checkpoint file"));
   std::filesystem::remove_all(dir);
 }

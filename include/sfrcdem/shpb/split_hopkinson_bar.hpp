@@ -61,6 +61,7 @@
 #include "sfrcdem/detail/fields.hpp"
 #include "sfrcdem/io/atomic_file.hpp"
 #include "sfrcdem/io/binary.hpp"
+#include "sfrcdem/io/sealed_file.hpp"
 #include "sfrcdem/shpb/bar.hpp"
 #include "sfrcdem/shpb/bar_system.hpp"
 #include "sfrcdem/shpb/dif.hpp"
@@ -399,14 +400,15 @@ class SplitHopkinsonBar {
     }
     incident_platen().allow_checkpoint(false), transmitted_platen().allow_checkpoint(false);
     if (!w.ok()) throw SimulationError("shpb: cannot serialise checkpoint " + path.string());
-    io::write_file_atomically(path, buffer.str());
+    io::write_file_atomically(path, io::seal(io::kShpbCheckpoint, buffer.str()));
   }
   /// Reads a checkpoint written by save_checkpoint of a test set up the same way (same
   /// parameters and specimen: the time step and the bars' cells must match).
   void load_checkpoint(const std::filesystem::path& path) {
     if (bar_steps_ != 0) throw SimulationError("shpb: load_checkpoint on a test that has already run");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError("cannot open checkpoint " + path.string());
+    // Sealed (io/sealed_file.hpp): a corrupted, truncated or foreign file is refused here,
+    // before any of the test's state is touched.
+    std::istringstream in(io::read_sealed_file(io::kShpbCheckpoint, path), std::ios::binary);
     io::BinaryReader r(in, path.string());
     r.expect(checkpoint_signature());
     double dt = 0.0;

@@ -33,6 +33,7 @@
 #include "sfrcdem/io/binary.hpp"
 #include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/io/json_params.hpp"
+#include "sfrcdem/io/sealed_file.hpp"
 #include "sfrcdem/simulation.hpp"
 #include "sfrcdem/specimen/aggregate_shape.hpp"
 #include "sfrcdem/specimen/random.hpp"
@@ -318,7 +319,7 @@ inline io::Json specimen_metadata(const Specimen& s, const std::string& state_fi
 inline void save_specimen(const Specimen& s, const std::filesystem::path& json_path) {
   std::filesystem::path bin = json_path;
   bin.replace_extension(".bin");
-  io::write_file_atomically(bin, specimen_state_bytes(s));
+  io::write_file_atomically(bin, io::seal(io::kSpecimenState, specimen_state_bytes(s)));
   io::write_file_atomically(json_path, specimen_metadata(s, bin.filename().string()).dump(2) + "\n");
 }
 
@@ -341,8 +342,7 @@ inline Specimen load_specimen(const std::filesystem::path& json_path) {
   s.spec = spec_from_json(meta.at("spec"));
   s.report = report_from_json(meta.at("report"));
   const std::filesystem::path bin = json_path.parent_path() / meta.at("state_file").get<std::string>();
-  std::ifstream bin_in(bin, std::ios::binary);
-  if (!bin_in) throw InputError("cannot open specimen state " + bin.string());
+  std::istringstream bin_in(io::read_sealed_file(io::kSpecimenState, bin), std::ios::binary);
   io::BinaryReader r(bin_in, bin.string());
   r.expect(specimen_detail::state_signature());
   s.particles.load(r);
