@@ -2,13 +2,16 @@
 // configs of the SFRC0–3 compression runs (examples/configs/specimen_study_37x75_sfrc*.json:
 // the study's 4.75/6.35/9.5 mm gradation in the 37 mm × 75 mm mould). Random sequential placement
 // stalls near 0.33 there (docs/specimen.md §5), so these configs place the aggregates at 0.6 ×
-// size and grow them (aggregate.placement_scale). Without fibres 40 % is reached; the configs use
-// 36 %, which the growth also reaches around 3 % of rigid 30 mm fibres (40 % jams there near 37 %).
+// size and grow them (aggregate.placement_scale), with per-pebble contact margins between the
+// aggregates: 40 % is reached with and without 3 % of 30 mm fibres (before the per-pebble margins
+// the growth among those fibres jammed near 37 %). The SFRC0 config is built whole at 0.40; for
+// the 3 % mix the inclusions are checked at 0.40 (its matrix does not reach equilibrium there).
 // Checked: aggregate fraction within 0.2 points of the target, fibre fraction within one fibre, porosity
 // within its tolerance, no aggregate polyhedra intersecting, no fibre or matrix ball centre inside
 // an aggregate, equilibrium reached. Several minutes per build: label 'validation'.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -62,9 +65,46 @@ TEST_CASE("study specimen: 40 % aggregate in the 37 mm x 75 mm mould, no fibres 
   check_study_specimen("specimen_study_37x75_sfrc0.json", 0.0, 0.40);
 }
 
-TEST_CASE("study specimen: the SFRC3 config, 36 % aggregate around 3 % fibres") {
-  // At the configs' common porosity target 0.47 the 3 % specimen is over its jamming point (built:
-  // porosity held at the window edge 0.48, 12 MPa, overlaps 0.12 r; docs/specimen.md §5), so the
-  // builder's limits are checked at 0.49, where its matrix can reach equilibrium within tolerance.
-  check_study_specimen("specimen_study_37x75_sfrc3.json", 0.03, 0.36, 0.49);
+TEST_CASE("study specimen: 40 % aggregate grown around 3 % of 30 mm fibres (SFRC3 at 0.40, steps 1-3)") {
+  // The inclusions of the 3 % mix at 0.40 (templates, fibres first, aggregates placed at 0.6 ×
+  // size and grown, settled). The full build at 0.40 does not finish: the matrix around 40 %
+  // aggregate and 3 % fibres jams far below the common porosity target (32 MPa at the window edge
+  // 0.48 for a target of 0.47; no equilibrium at 0.49 or 0.51; docs/specimen.md §5), so the
+  // configs stay at 0.36 for all four mixes.
+  SpecimenSpec spec = study_config("specimen_study_37x75_sfrc3.json");
+  REQUIRE(spec.fiber.volume_fraction == 0.03);
+  spec.aggregate.volume_fraction = 0.40;
+  SpecimenBuilder b(spec);
+  b.prepare_templates();
+  b.place_fibers();
+  b.place_aggregates();
+  b.settle_inclusions();
+  const double V = spec.domain.volume();
+  double v_agg = 0.0;
+  for (const auto& g : b.aggregates()) v_agg += g.union_volume;
+  std::size_t intersecting = 0;
+  double least = 1e300;
+  const auto& a = b.aggregates();
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = i + 1; j < a.size(); ++j) {
+      if ((a[i].shape.center - a[j].shape.center).norm() >= a[i].shape.bounding_radius + a[j].shape.bounding_radius)
+        continue;
+      const double sep = builder_detail::separation(a[i].shape, a[j].shape);
+      least = std::min(least, sep);
+      intersecting += sep < 0;
+    }
+  std::size_t inside = 0;
+  for (const auto& f : b.fibers())
+    for (const Vec3& c : f.balls)
+      for (const auto& g : a) inside += g.shape.max_plane_distance(c) <= 0.0;
+  MESSAGE("SFRC3 inclusions: aggregates " << a.size() << ", fraction " << v_agg / V << ", least separation " << least
+                                          << " m; fibres " << b.fibers().size() << ", deleted "
+                                          << b.report().fibers_deleted << "; growth "
+                                          << b.report().aggregate_growth_iterations << " iterations");
+  CHECK(std::abs(v_agg / V - 0.40) <= 0.002);
+  CHECK(intersecting == 0);
+  CHECK(inside == 0);
+  const double per_fiber = spec.fiber.fiber_volume() / V;
+  CHECK(std::abs(static_cast<double>(b.fibers().size()) * per_fiber - 0.03) <= per_fiber);
+  CHECK(b.report().fibers_deleted == 0);
 }

@@ -367,6 +367,9 @@ struct UnitAggregate {
   double inscribed = 0.0;          ///< distance from the centroid to the nearest face at D = 1 [-]
   double protrusion = 0.0;         ///< max pebble protrusion beyond the faces at D = 1 [-]
   double surface_gap = 0.0;        ///< max distance of the polyhedron surface outside the pebble union at D = 1 [-]
+  /// Per pebble (clump order), the contact margin that covers its share of the polyhedron surface
+  /// at D = 1 [-]: every surface sample lies within radius + margin of some pebble (pebble_margins).
+  std::vector<double> pebble_margin;
   double reach = 0.0;              ///< max over pebbles of |centre − centroid| + radius at D = 1 [-]
   std::size_t pebble_count = 0;
   double volume_ratio = 0.0;       ///< V_union / V
@@ -436,6 +439,61 @@ struct Fiber {
   Quat rotation = Quat::Identity();  ///< fibre frame → world
   std::vector<Vec3> balls;           ///< world centres, chain order
 };
+
+/// Per-pebble contact margins of a polyhedron filled with pebbles (both at the same scale), and
+/// the worst surface gap (`surface_gap`: the most the surface reaches outside the pebble union).
+/// The surface is sampled on a barycentric grid of every face (spacing ≤ 1/40 of the polyhedron's
+/// size, corners and edges included); each sample x must lie within r_i + m_i of some pebble i.
+/// Greedy cover, deepest sample first: a sample already covered by the margins so far costs
+/// nothing, otherwise the pebble needing the least margin for it (min_i |x − c_i| − r_i) takes it.
+/// So most pebbles keep the small gap of the scallops next to them and only those at the corners
+/// and edges act the large one — the clump is inflated much less than by one uniform margin (the
+/// worst gap on every pebble), while two polyhedra touching at a surface point still have two
+/// pebbles whose margins both reach that point. Deterministic (fixed order, index tie-break).
+inline std::vector<double> pebble_margins(const Polyhedron& poly, const std::vector<Sphere>& pebbles, double& surface_gap) {
+  struct Sample {
+    Vec3 x;
+    double d;
+  };
+  std::vector<Sample> samples;
+  const auto& v = poly.vertices();
+  double size = 0.0;
+  for (const Vec3& a : v)
+    for (const Vec3& b : v) size = std::max(size, (a - b).norm());
+  const double spacing = size / 40.0;
+  auto gap_to = [&](const Vec3& x, std::size_t i) { return (x - pebbles[i].center).norm() - pebbles[i].radius; };
+  for (const auto& f : poly.faces()) {
+    const double edge = std::max({(v[f[0]] - v[f[1]]).norm(), (v[f[1]] - v[f[2]]).norm(), (v[f[2]] - v[f[0]]).norm()});
+    const int k = std::clamp(static_cast<int>(std::ceil(edge / spacing)), 8, 64);
+    for (int i = 0; i <= k; ++i)
+      for (int j = 0; i + j <= k; ++j) {
+        const Vec3 x = (v[f[0]] * (k - i - j) + v[f[1]] * i + v[f[2]] * j) / k;
+        double d = std::numeric_limits<double>::infinity();
+        for (std::size_t p = 0; p < pebbles.size(); ++p) d = std::min(d, gap_to(x, p));
+        samples.push_back({x, d});
+      }
+  }
+  surface_gap = 0.0;
+  for (const Sample& s : samples) surface_gap = std::max(surface_gap, s.d);
+  std::vector<std::size_t> order(samples.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return samples[a].d > samples[b].d; });
+  std::vector<double> margin(pebbles.size(), 0.0);
+  for (std::size_t k : order) {
+    const Sample& s = samples[k];
+    if (s.d <= 0.0) break;  // inside the union: no margin needed (the rest are shallower)
+    bool covered = false;
+    std::size_t best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t p = 0; p < pebbles.size() && !covered; ++p) {
+      const double d = gap_to(s.x, p);
+      if (d <= margin[p]) covered = true;
+      if (d < best_d) best_d = d, best = p;
+    }
+    if (!covered) margin[best] = best_d;
+  }
+  return margin;
+}
 
 // ---- free space for aggregate placement ----------------------------------------------------------------
 
@@ -534,16 +592,26 @@ class StaticPacker {
   /// (set_clump_scale) about its centre of mass: t is its full size.
   void add_clump(const core::ClumpTemplate& t, const Vec3& x, const Quat& q, bool held = false, double margin = 0.0,
                  bool grows = false) {
+    add_clump(t, x, q, held, std::vector<double>(t.offsets.size(), margin), grows);
+  }
+  /// The same with one margin per pebble (t's order, at full size): an aggregate's pebble acts
+  /// only the surface gap of the part of the polyhedron surface it covers (pebble_margins), so
+  /// the margins hold the polyhedra apart without inflating the whole clump by the worst gap.
+  /// The margins act between two clumps that both have some (> 0), and against the walls.
+  void add_clump(const core::ClumpTemplate& t, const Vec3& x, const Quat& q, bool held, const std::vector<double>& margins,
+                 bool grows) {
     Body b;
     b.x = x, b.q = q, b.mass = t.properties.mass, b.inertia = t.principal.moments, b.rigid = true, b.held = held;
-    b.margin = margin;
     b.grows = grows;
-    margin_max_ = std::max(margin_max_, margin);
     b.first = static_cast<std::uint32_t>(sphere_body_.size());
     b.count = static_cast<std::uint32_t>(t.offsets.size());
     for (std::size_t k = 0; k < t.offsets.size(); ++k) {
       offset_.push_back(t.offsets[k]);
       r0_.push_back(t.radii[k]);
+      const double m = k < margins.size() ? std::max(0.0, margins[k]) : 0.0;
+      m0_.push_back(m);
+      b.margined = b.margined || m > 0;
+      margin_max_ = std::max(margin_max_, m);
       scaled_.push_back(grows ? 2 : 0);
       sphere_body_.push_back(static_cast<std::uint32_t>(bodies_.size()));
     }
@@ -557,6 +625,7 @@ class StaticPacker {
     b.count = 1;
     offset_.push_back(Vec3::Zero());
     r0_.push_back(r);
+    m0_.push_back(0.0);
     scaled_.push_back(1);
     sphere_body_.push_back(static_cast<std::uint32_t>(bodies_.size()));
     bodies_.push_back(b);
@@ -695,8 +764,8 @@ class StaticPacker {
     Quat q = Quat::Identity();
     Vec3 inertia = Vec3::Ones();
     Mat3 inv_world = Mat3::Identity();
-    double mass = 1.0, margin = 0.0;
-    bool rigid = false, held = false, grows = false;
+    double mass = 1.0;
+    bool rigid = false, held = false, grows = false, margined = false;
     std::uint32_t first = 0, count = 0;
   };
   struct Pair {
@@ -706,13 +775,14 @@ class StaticPacker {
   double extra(std::size_t a, std::size_t b) const {
     const Body& x = bodies_[sphere_body_[a]];
     const Body& y = bodies_[sphere_body_[b]];
-    return x.margin > 0 && y.margin > 0 ? margin_of(x) + margin_of(y) : 0.0;
+    return x.margined && y.margined ? margin_of(a) + margin_of(b) : 0.0;
   }
-  double margin_of(const Body& b) const { return b.grows ? g_ * b.margin : b.margin; }
+  /// The margin of sphere a at the current clump scale.
+  double margin_of(std::size_t a) const { return scaled_[a] == 2 ? g_ * m0_[a] : m0_[a]; }
   /// The margin of sphere a against the walls (set_margins_between_all_clumps).
   double wall_extra(std::size_t a) const {
     const Body& x = bodies_[sphere_body_[a]];
-    return all_margins_ && x.rigid ? margin_of(x) : 0.0;
+    return all_margins_ && x.rigid ? margin_of(a) : 0.0;
   }
   /// kn = π r̄² E*/(R1 + R2) [N/m] of the current radii.
   double stiffness(std::size_t a, std::size_t b) const {
@@ -874,6 +944,7 @@ class StaticPacker {
   std::vector<Body> bodies_;
   std::vector<Vec3> offset_;        ///< per sphere, body frame
   std::vector<double> r0_, r_, r_ref_;  ///< per sphere: drawn, current, and at the last list build
+  std::vector<double> m0_;              ///< per sphere: contact margin (growing clumps: at full size)
   std::vector<std::uint8_t> scaled_;
   std::vector<std::uint32_t> sphere_body_;
   std::vector<Vec3> xs_, xs_ref_, fs_;
@@ -1048,18 +1119,9 @@ class SpecimenBuilder {
         u.polyhedron_volume = poly.volume();
         u.inscribed = -poly.max_plane_distance(poly.centroid());
         u.protrusion = std::max(0.0, fill.max_protrusion);
-        // How far the surface reaches outside the pebbles: the deepest scallop, sampled on a
-        // barycentric grid of every face (corners and edges included).
-        for (const auto& f : poly.faces()) {
-          constexpr int k = 8;
-          for (int i = 0; i <= k; ++i)
-            for (int j = 0; i + j <= k; ++j) {
-              const Vec3 x = (poly.vertices()[f[0]] * (k - i - j) + poly.vertices()[f[1]] * i + poly.vertices()[f[2]] * j) / k;
-              double d = std::numeric_limits<double>::infinity();
-              for (const Sphere& sp : fill.pebbles) d = std::min(d, (x - sp.center).norm() - sp.radius);
-              u.surface_gap = std::max(u.surface_gap, d);
-            }
-        }
+        // How far the surface reaches outside the pebbles (the deepest scallop) and the margin of
+        // each pebble that covers it, from samples on every face (corners and edges included).
+        u.pebble_margin = builder_detail::pebble_margins(poly, fill.pebbles, u.surface_gap);
         if (options_.progress)
           std::fprintf(stderr, "  template %zu: surface gap %.4g, protrusion %.4g, inscribed %.4g of D\n", k,
                        u.surface_gap, u.protrusion, u.inscribed);
@@ -1215,8 +1277,10 @@ class SpecimenBuilder {
     for (std::size_t k = 0; k < aggregates_.size(); ++k) {
       const AggregatePlacement& a = aggregates_[k].placement;
       const UnitAggregate& u = units_[a.template_index];
+      std::vector<double> margins(u.pebble_margin.size());
+      for (std::size_t p = 0; p < margins.size(); ++p) margins[p] = full[k] * u.pebble_margin[p] + 0.5 * as.min_gap;
       packer.add_clump(aggregate_clump_template(u, full[k], as.density), clump_position(u, a), clump_orientation(u, a),
-                       false, full[k] * u.surface_gap + 0.5 * as.min_gap, true);
+                       false, margins, true);
     }
     for (const Fiber& f : fibers_)
       packer.add_clump(fiber_template_, f.position, (f.rotation * fiber_template_.principal.orientation).normalized());
@@ -1368,9 +1432,10 @@ class SpecimenBuilder {
       const UnitAggregate& u = units_[g.placement.template_index];
       // Free, with the margin that keeps their polyhedra apart (holding them instead jams the
       // matrix looser and traps balls in the narrow voids between them).
+      std::vector<double> margins(u.pebble_margin.size());
+      for (std::size_t p = 0; p < margins.size(); ++p) margins[p] = g.placement.sieve_size * u.pebble_margin[p];
       packer.add_clump(aggregate_clump_template(u, g.placement.sieve_size, spec_.aggregate.density),
-                       clump_position(u, g.placement), clump_orientation(u, g.placement), false,
-                       g.placement.sieve_size * u.surface_gap);
+                       clump_position(u, g.placement), clump_orientation(u, g.placement), false, margins, false);
     }
     for (const Fiber& f : fibers_)
       packer.add_clump(fiber_template_, f.position, (f.rotation * fiber_template_.principal.orientation).normalized());
