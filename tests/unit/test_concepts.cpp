@@ -46,14 +46,12 @@ struct BoundaryWithoutWork {
   void apply(Store&, double, double) {}
 };
 
-/// A complete boundary without contacts; the variants below each get one hook wrong.
-struct QuietBoundary {
-  static constexpr bool is_body_force = false;
-  static constexpr bool has_contacts = false;
+/// The Boundary hooks every test boundary below shares; each adds the traits and the
+/// neighbour-rebuild hook itself, so that one of them can get exactly one thing wrong.
+struct CommonHooks {
   void prime(Store&, double) {}
   void apply(Store&, double, double) {}
   double work() const { return 0.0; }
-  void on_neighbor_rebuild(const Store&, double) {}
   void add_stiffness(const Store&, std::vector<double>&, std::vector<double>&) const {}
   template <class W>
   void save(W&) const {}
@@ -61,39 +59,28 @@ struct QuietBoundary {
   void load(R&) {}
   std::size_t bytes() const { return 0; }
 };
-/// The misspelling that used to compile and silently stop the wall-contact refresh.
-struct MisspeltRebuildHookAlone {
+/// A complete boundary without contacts.
+struct QuietBoundary : CommonHooks {
   static constexpr bool is_body_force = false;
   static constexpr bool has_contacts = false;
-  void prime(Store&, double) {}
-  void apply(Store&, double, double) {}
-  double work() const { return 0.0; }
+  void on_neighbor_rebuild(const Store&, double) {}
+};
+/// The misspelling that used to compile and silently stop the wall-contact refresh.
+struct MisspeltRebuildHookAlone : CommonHooks {
+  static constexpr bool is_body_force = false;
+  static constexpr bool has_contacts = false;
   void on_neighbour_rebuild(const Store&, double) {}  // sic
-  void add_stiffness(const Store&, std::vector<double>&, std::vector<double>&) const {}
-  template <class W>
-  void save(W&) const {}
-  template <class R>
-  void load(R&) {}
-  std::size_t bytes() const { return 0; }
+};
+/// Without the is_body_force trait the ledger could not book its work.
+struct NoBodyForceTrait : CommonHooks {
+  static constexpr bool has_contacts = false;
+  void on_neighbor_rebuild(const Store&, double) {}
 };
 /// Says it has contacts but cannot report their energy.
 struct ContactsWithoutTally : QuietBoundary {
   static constexpr bool has_contacts = true;
   std::string_view name() const { return "w"; }
   double strain_energy() const { return 0.0; }
-};
-struct NoBodyForceTrait {
-  static constexpr bool has_contacts = false;
-  void prime(Store&, double) {}
-  void apply(Store&, double, double) {}
-  double work() const { return 0.0; }
-  void on_neighbor_rebuild(const Store&, double) {}
-  void add_stiffness(const Store&, std::vector<double>&, std::vector<double>&) const {}
-  template <class W>
-  void save(W&) const {}
-  template <class R>
-  void load(R&) {}
-  std::size_t bytes() const { return 0; }
 };
 
 /// Velocity Verlet without the clears_forces trait.
