@@ -109,6 +109,13 @@ TEST_CASE("a clump dropped on a floor comes to rest carrying its weight") {
   CHECK(-sim.boundary<W>().force().z() == sfrcdem::testing::approx(weight).epsilon(1e-3));
   CHECK(sim.particles().clumps.body[0].velocity.norm() < 1e-4);
   CHECK(sim.boundary<W>().contact_count() >= 3);  // rests on three or more pebbles
+  // The ledger closes with local damping on a clump: the damping the clump's net force does is
+  // booked once (when every pebble's force was booked as well, the residual was −22 % of the
+  // input; now 0.5 %, the leapfrog's half-step kinetic energy against stiff floor contacts).
+  const observe::EnergyReport e = sim.energy();
+  MESSAGE("local damping ", e.local_damping, " J of ", e.input(), " J put in, residual ", e.residual(), " J");
+  CHECK(e.local_damping > 0);
+  CHECK(std::abs(e.residual()) < 1e-2 * e.input());
   // No pebble sinks below the floor by more than the static overlap scale.
   for (std::size_t i = 0; i < sim.particles().size(); ++i)
     CHECK(sim.particles().z[i] - sim.particles().radius[i] > -weight / lp.normal_stiffness);

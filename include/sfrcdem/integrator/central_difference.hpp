@@ -64,16 +64,24 @@ class CentralDifference {
     }
     using detail::Batch;
     const Batch d(dt), half(0.5 * dt), alpha(alpha_);
-    Batch dissipated(0.0);
+    Batch dissipated(0.0), own(0.0);
+    alignas(64) double own_lanes[detail::kBatchSize];
     auto update = [&](double* v, const double* f, const Batch& inv) {
       const Batch force = detail::load(f);
       const Batch v_old = detail::load(v);
       const Batch damping = -alpha * detail::abs(force) * detail::sign(v_old + half * force * inv);
       const Batch v_new = v_old + d * (force + damping) * inv;
       detail::store(v, v_new);
-      dissipated -= damping * v_new * d * xsimd::select(inv > Batch(0.0), Batch(1.0), Batch(0.0));
+      dissipated -= damping * v_new * d * own;
     };
     for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+      // Only free balls book their damping here: a fixed ball's velocity is imposed, and a
+      // pebble keeps its clump's inverse mass (for the contact laws) but its kick is overwritten
+      // by the clump, whose own damping damped_kick books. Counting pebbles too booked the
+      // damping of every pebble force, not of the clump's net force (found by the specimen
+      // history test: with aggregates and local damping the ledger's residual was −1.3 × input).
+      for (std::size_t k = 0; k < detail::kBatchSize; ++k) own_lanes[k] = p.fixed[i + k] == core::kFree ? 1.0 : 0.0;
+      own = detail::load(own_lanes);
       const Batch im = detail::load(&p.inv_mass[i]), ii = detail::load(&p.inv_inertia[i]);
       update(&p.vx[i], &p.fx[i], im);
       update(&p.vy[i], &p.fy[i], im);
