@@ -15,7 +15,9 @@
 // same results bit for bit, with the specimen the first run used.
 // Writes DIR/results.json (E, ν, UCS, strain at peak, ITZ broken fraction, cracks and bonds by
 // group, energy ledger by group, the config and the version), DIR/stress_strain.csv (one row
-// per sample: strain, stresses, lateral strain, cracks and intact bonds per group) and, for a
+// per sample: strain, stresses, lateral strain, cracks and intact bonds per group),
+// DIR/specimen_history.csv (the same samples: contacts, bonds and cracks by group and mode, the
+// energy ledger by kind and the absorbed energy by phase; docs/measurements.md) and, for a
 // built specimen, DIR/specimen.json + specimen.bin (reloadable with "specimen_file").
 //
 // Default: the small SFRC1 cylinder of examples/build_specimen (Ø20 × 40 mm, 30 % of 4–8 mm
@@ -179,6 +181,7 @@ int run(const examples::Options& opt) {
                             {"test", r.wall_seconds},
                             {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()}};
   io::write_file_atomically(out / "stress_strain.csv", lab::curves_csv(r));
+  io::write_file_atomically(out / "specimen_history.csv", r.history.csv());
   io::write_file_atomically(out / "results.json", results.dump(2) + "\n");
   std::filesystem::remove(checkpoint);  // the outputs are complete: nothing left to resume
   if (!opt.quiet) {

@@ -14,7 +14,9 @@
 // or config.specimen_file) and the same config: the result is the uninterrupted one, bit for bit.
 // Writes DIR/results.json, DIR/gauges.csv (gauge strains), DIR/history.csv (stress, strain,
 // strain rate, forces and R on the face clock), DIR/specimen.csv (platen forces, velocities,
-// displacements, crack, bond and contact counts per DEM step) and, for a built specimen,
+// displacements, crack, bond and contact counts per DEM step), DIR/specimen_history.csv (every
+// history_stride DEM steps: contacts, bonds and cracks by group and mode, the energy ledger by
+// kind, the absorbed energy by phase; docs/measurements.md) and, for a built specimen,
 // DIR/specimen.json + specimen.bin + specimen.vtu (the specimen as tested, reloadable with
 // "specimen_file"). The DIF is against config.static_strength: by default the UCS of the
 // quasi-static compression test of the same mix and groups (lab/static_strength.hpp), never a
@@ -120,7 +122,8 @@ const char* kDefaultConfig = R"({
     "height_ratio": 2.0,
     "test": {"platen_speed": 0.5, "max_axial_strain": 0.01, "post_peak_stress_fraction": 0.7}
   },
-  "record_stride": 1
+  "record_stride": 1,
+  "history_stride": 50
 })";
 
 double positive(const Json& j, const std::string& path, const std::string& key) {
@@ -364,7 +367,8 @@ struct TestConfig {
 TestConfig read_test_config(const Json& config) {
   io::require_keys(config, "config",
                    {"description", "specimen", "specimen_file", "groups", "platen_contact", "incident_bar", "transmitted_bar",
-                    "source", "time_step_safety", "specimen_duration_s", "static_strength", "record_stride"});
+                    "source", "time_step_safety", "specimen_duration_s", "static_strength", "record_stride",
+                    "history_stride"});
   TestConfig c{io::study_or_group_table(config.at("groups"), "config.groups"),
                io::params_from_json<contact::LinearParams>(examples::object(config, "config", "platen_contact"),
                                                            "config.platen_contact"),
@@ -383,6 +387,7 @@ TestConfig read_test_config(const Json& config) {
   sp.specimen_duration = io::number(config, "config", "specimen_duration_s");
   require_non_negative("config.specimen_duration_s", sp.specimen_duration);
   sp.record_stride = whole(config, "config", "record_stride", 1);
+  if (config.contains("history_stride")) sp.history_stride = whole(config, "config", "history_stride", 1);
   return c;
 }
 
@@ -578,6 +583,7 @@ int run(const examples::Options& opt) {
   io::write_file_atomically(out / "gauges.csv", gauges.str());
   io::write_file_atomically(out / "history.csv", history.str());
   io::write_file_atomically(out / "specimen.csv", specimen.str());
+  io::write_file_atomically(out / "specimen_history.csv", test.history().csv());
   io::write_file_atomically(out / "results.json", results.dump(2) + "\n");
   std::filesystem::remove(checkpoint);  // the outputs are complete: nothing left to resume
   if (!opt.quiet) {

@@ -3,8 +3,10 @@
 # calibrated groups: builds each specimen (examples/configs/specimen_study_37x75_sfrc<k>.json),
 # runs examples/compression on it (examples/configs/compression_study_37x75.json) and writes
 # the comparison table and figures (scripts/static_sfrc_report.py -> docs/static_sfrc.md).
-# Resumable: a specimen or a test whose results.json exists is not run again. Hours on one core;
-# the mixes run JOBS at a time (default 2). Usage: bash scripts/static_sfrc.sh [OUT] [JOBS]
+# Resumable: a specimen or a test whose results.json exists is not run again, and a test stopped
+# midway resumes from its checkpoint. Hours on one core;
+# the mixes run JOBS at a time (default 2); MIXES picks some of them (default "0 1 2 3"); the report
+# covers the mixes finished so far. Usage: [MIXES="1 2"] bash scripts/static_sfrc.sh [OUT] [JOBS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/static_sfrc}
@@ -32,12 +34,16 @@ c["specimen_file"] = d + "/specimen/specimen.json"
 c["groups"] = json.load(open("data/calibrated_groups.json"))
 json.dump(c, open(d + "/compression.json", "w"), indent=1)
 PY
-    "$bin/compression" "$dir/compression.json" --out "$dir/compression" 2> "$dir/compression.log"
+    # A checkpoint every 10 min; an interrupted test (SIGTERM, or a killed job) goes on from it.
+    local resume=()
+    [ -f "$dir/compression/checkpoint.bin" ] && resume=(--resume)
+    "$bin/compression" "$dir/compression.json" --out "$dir/compression" --checkpoint-every 600 "${resume[@]}" \
+      2>> "$dir/compression.log"
   fi
   echo "sfrc$k done"
 }
 pids=()
-for k in 0 1 2 3; do
+for k in ${MIXES:-0 1 2 3}; do
   one "$k" & pids+=($!)
   while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do sleep 5; done
 done

@@ -42,7 +42,7 @@ if(SFRCDEM_BUILD_EXAMPLES)
   add_test(NAME examples/shpb/small_sfrc_disc_end_to_end
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${shpb_small};--out;${example_work}/shpb_built;--quiet"
             -DWORK_DIR=${example_work} -DRESULTS=${example_work}/shpb_built/results.json
-            "-DFILES=${example_work}/shpb_built/gauges.csv;${example_work}/shpb_built/history.csv;${example_work}/shpb_built/specimen.csv;${example_work}/shpb_built/specimen.json;${example_work}/shpb_built/specimen.bin;${example_work}/shpb_built/specimen.vtu"
+            "-DFILES=${example_work}/shpb_built/gauges.csv;${example_work}/shpb_built/history.csv;${example_work}/shpb_built/specimen.csv;${example_work}/shpb_built/specimen_history.csv;${example_work}/shpb_built/specimen.json;${example_work}/shpb_built/specimen.bin;${example_work}/shpb_built/specimen.vtu"
             "-DCHECKS=specimen.aggregates|gt|0;specimen.fibers|gt|0;specimen.source|is|built;peak_stress_pa|gt|1e6;strain_at_peak|gt|0;strain_rate_per_s|gt|50;strain_rate_per_s|lt|400;max_equilibrium_r_before_peak|lt|0.1;dif|gt|1;dif_reported|is|ON;static_strength_source|is|computed;static_strength_pa|gt|20e6;static_strength_pa|lt|60e6;dif_ceb_fip_1990|gt|1;dif_fib_mc2010|gt|1;dif_tedesco_ross_1998|gt|1;specimen.cracks|gt|0;specimen.residual_contact_ratio|lt|1"
             -P ${run_example})
   set_tests_properties(examples/shpb/small_sfrc_disc_end_to_end PROPERTIES LABELS examples FIXTURES_SETUP shpb_built)
@@ -89,10 +89,23 @@ if(SFRCDEM_BUILD_EXAMPLES)
   add_test(NAME examples/compression/calibrated_sfrc1_is_concrete_like
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:compression> "-DARGS=--out;${example_work}/compression;--quiet"
             -DWORK_DIR=${example_work} -DRESULTS=${example_work}/compression/results.json
-            "-DFILES=${example_work}/compression/stress_strain.csv"
+            "-DFILES=${example_work}/compression/stress_strain.csv;${example_work}/compression/specimen_history.csv"
             "-DCHECKS=ucs_pa|gt|30e6;ucs_pa|lt|60e6;strain_at_peak|gt|0.0015;strain_at_peak|lt|0.003;youngs_modulus_pa|gt|20e9;youngs_modulus_pa|lt|40e9;locked_in_stress_pa|lt|3e5;locked_in_stress_pa|gt|-3e5;bonds_broken_before_10_percent_of_peak_fraction|le|0.005"
             -P ${run_example})
-  set_tests_properties(examples/compression/calibrated_sfrc1_is_concrete_like PROPERTIES LABELS examples)
+  set_tests_properties(examples/compression/calibrated_sfrc1_is_concrete_like PROPERTIES LABELS examples
+                       FIXTURES_SETUP compression_built)
+  # The plot command (docs/measurements.md §3) on both outputs: every PNG written, not empty.
+  add_test(NAME examples/plot_run/figures_of_both_tests
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/plot_run.sh ${PROJECT_SOURCE_DIR}/scripts/plot_run.py
+            ${example_work}/figures ${example_work}/compression ${example_work}/shpb_built)
+  set_tests_properties(examples/plot_run/figures_of_both_tests PROPERTIES LABELS examples
+                       FIXTURES_REQUIRED "compression_built;shpb_built")
+  # The campaign driver (docs/campaign.md): SIGTERM and resume, the table, the figures, the
+  # job-array files and a bad config, on two mixes at two rates (a few minutes).
+  add_test(NAME examples/campaign/stop_resume_table_and_figures
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/campaign.sh ${PROJECT_SOURCE_DIR}/scripts/campaign.py
+            ${CMAKE_CURRENT_SOURCE_DIR}/examples/campaign_tiny.json $<TARGET_FILE_DIR:shpb> ${example_work}/campaign)
+  set_tests_properties(examples/campaign/stop_resume_table_and_figures PROPERTIES LABELS examples)
   # Without a static strength source the SHPB reports no DIF; a stated value needs its origin.
   file(WRITE ${example_work}/shpb_no_strength_source.json "{\"static_strength\": {\"value_pa\": 40e6}}")
   add_test(NAME examples/shpb/static_strength_without_source_is_refused

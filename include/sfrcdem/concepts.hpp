@@ -51,6 +51,9 @@ concept BondedContactLaw = ContactLaw<L> && L::bonded &&
       { L::is_bonded(cs) } -> std::convertible_to<bool>;
       { L::break_record(s) } -> std::same_as<contact::BondBreak&>;
       { L::bond_radius(cs) } -> std::convertible_to<double>;
+      /// The part of strain_energy held by the intact bond (PFC's pbstrain) [J]; the ledger
+      /// reports it as bond strain energy beside the linear springs' strain energy.
+      { L::bond_strain_energy(p, cs) } -> std::convertible_to<double>;
     };
 
 /// The integrator split of mesa_pd: kick/drift before the forces, kick after; `start` once
@@ -73,11 +76,13 @@ concept Integrator = requires(I& integrator, const I& ci, Store& store, double d
 };
 
 /// A boundary that holds contacts of its own (walls, bar ends): the ledger lists it as a group.
+/// `check_loaded`: after a checkpoint is read, its contacts name only particles that exist.
 template <class B>
-concept ContactBoundary = requires(const B& cb) {
+concept ContactBoundary = requires(const B& cb, std::size_t particles, io::BinaryReader& r) {
   { cb.name() } -> std::convertible_to<std::string_view>;
   { cb.tally() } -> std::convertible_to<contact::EnergyTally>;
   { cb.strain_energy() } -> std::convertible_to<double>;
+  { cb.check_loaded(particles, r) };
 };
 
 /// A boundary adds forces to particles after the contact forces and reports the work it did.

@@ -366,19 +366,22 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       using L = std::tuple_element_t<I, std::tuple<Laws...>>;
       const auto& cl = std::get<I>(contacts_);
       const auto& params = groups_.template params<I>();
-      for (std::size_t c = 0; c < cl.size(); ++c)
+      for (std::size_t c = 0; c < cl.size(); ++c) {
         r.groups[cl.group[c]].strain += L::strain_energy(params[cl.params[c]], cl.state[c]);
+        if constexpr (L::bonded) r.groups[cl.group[c]].bond_strain += L::bond_strain_energy(params[cl.params[c]], cl.state[c]);
+      }
     });
     std::apply([&](const auto&... b) {
       ([&] {
         if constexpr (std::remove_cvref_t<decltype(b)>::has_contacts)
-          r.groups.push_back({std::string(b.name()), b.strain_energy(), b.tally()});
+          r.groups.push_back({std::string(b.name()), b.strain_energy(), 0.0, b.tally()});  // walls hold no bonds
         if constexpr (std::remove_cvref_t<decltype(b)>::is_body_force) r.body_work += b.work();
         else r.boundary_work += b.work();
       }(), ...);
     }, boundaries_);
     for (const observe::GroupEnergy& g : r.groups) {
       r.strain += g.strain;
+      r.bond_strain += g.bond_strain;
       r.slip += g.dissipated.slip;
       r.dashpot += g.dissipated.dashpot;
       r.softening += g.dissipated.softening;
@@ -433,9 +436,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     });
     integrator_.load(r);
     std::apply([&](auto&... b) { (b.load(r), ...); }, boundaries_);
-    std::apply([&](auto&... b) {  // boundaries that hold particle indices check them
+    std::apply([&](auto&... b) {  // boundaries that hold contacts check their particle indices
       ([&](auto& x) {
-        if constexpr (requires { x.check_loaded(particles_.size(), r); }) x.check_loaded(particles_.size(), r);
+        if constexpr (std::remove_cvref_t<decltype(x)>::has_contacts) x.check_loaded(particles_.size(), r);
       }(b), ...);
     }, boundaries_);
     cracks_.load(r);

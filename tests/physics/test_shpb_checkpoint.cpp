@@ -75,6 +75,7 @@ TEST_CASE("an SHPB test resumed from its checkpoint ends bit for bit as the unin
              resumed.samples()[k].force_transmitted == whole.samples()[k].force_transmitted;
     CHECK(same);
     CHECK(resumed.energy().residual() == whole.energy().residual());
+    CHECK(resumed.history().csv() == whole.history().csv());  // the specimen history rides in the checkpoint
   }
   std::filesystem::remove_all(dir);
 }

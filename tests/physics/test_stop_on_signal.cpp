@@ -162,6 +162,9 @@ TEST_CASE("compression: SIGTERM from another thread mid-run, then --resume, give
            b.samples[k].lateral_strain == whole.samples[k].lateral_strain && b.samples[k].cracks == whole.samples[k].cracks;
   CHECK(same);
   CHECK(b.energy.residual() == whole.energy.residual());
+  // The specimen history (energies, cracks by mode) rides in the checkpoint: the same file.
+  CHECK(b.history.rows() == whole.history.rows());
+  CHECK(b.history.csv() == whole.history.csv());
   // A checkpoint of another test set-up is refused by name.
   lab::UniaxialCompressionParams faster = p;
   faster.platen_speed = 0.5;

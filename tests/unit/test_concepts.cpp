@@ -82,6 +82,15 @@ struct ContactsWithoutTally : QuietBoundary {
   std::string_view name() const { return "w"; }
   double strain_energy() const { return 0.0; }
 };
+/// Reports its contacts' energy but cannot check, after a checkpoint is read, that they name
+/// particles that exist.
+struct ContactsWithoutLoadCheck : ContactsWithoutTally {
+  contact::EnergyTally tally() const { return {}; }
+};
+/// The same with the check: a boundary with contacts.
+struct ContactsWithLoadCheck : ContactsWithoutLoadCheck {
+  void check_loaded(std::size_t, io::BinaryReader&) const {}
+};
 
 /// Velocity Verlet without the clears_forces trait.
 struct VerletWithoutTrait {
@@ -131,6 +140,11 @@ struct LinearWithReferenceGap : LinearWithoutReferenceGap {
 struct BondWithoutBreakRecord : contact::LinearParallelBond {
   static contact::BondBreak& break_record(State&) = delete;
 };
+/// A parallel bond that does not say how much of its strain energy the bond holds: the ledger
+/// could not report bond strain energy.
+struct BondWithoutBondStrain : contact::LinearParallelBond {
+  static double bond_strain_energy(const Params&, const State&) = delete;
+};
 }  // namespace
 
 static_assert(!ContactLaw<LawWithoutForce>);
@@ -139,11 +153,14 @@ static_assert(!Boundary<BoundaryWithoutWork, Store>);
 static_assert(Boundary<QuietBoundary, Store>);
 static_assert(!Boundary<MisspeltRebuildHookAlone, Store>);
 static_assert(!Boundary<ContactsWithoutTally, Store>);
+static_assert(!Boundary<ContactsWithoutLoadCheck, Store>);
+static_assert(Boundary<ContactsWithLoadCheck, Store>);
 static_assert(!Boundary<NoBodyForceTrait, Store>);
 static_assert(!Integrator<VerletWithoutTrait, Store>);
 static_assert(!ContactLaw<LinearWithoutReferenceGap>);
 static_assert(ContactLaw<LinearWithReferenceGap>);
 static_assert(!BondedContactLaw<BondWithoutBreakRecord>);
+static_assert(!BondedContactLaw<BondWithoutBondStrain>);
 
 
 namespace {
@@ -179,6 +196,7 @@ struct NamedQuietBoundary : QuietBoundary {
   std::string_view name() const { return "named"; }
   contact::EnergyTally tally() const { return {}; }
   double strain_energy() const { return 0.0; }
+  void check_loaded(std::size_t, io::BinaryReader&) const {}
 };
 
 template <class Integ, class... B>

@@ -216,6 +216,7 @@ struct LinearParallelBond {
   }
 
   /// The bond part alone (PFC energy-pbstrain) [J].
+  static double bond_strain_energy(const Params&, const State& s) { return bond_strain_energy(s); }
   static double bond_strain_energy(const State& s) {
     if (s.status != BondStatus::bonded) return 0.0;
     return bond_energy(s, s.bond_normal_force, s.bond_shear_force, s.bond_twisting_moment, s.bond_bending_moment);

@@ -234,6 +234,10 @@ struct SoftBond {
     return LinearPart::strain_energy(s.linear) + moment_energy(s, s.twisting_moment, s.bending_moment);
   }
 
+  /// While bonded (or softening) the soft bond's springs are the bond: all of its strain
+  /// energy is bond strain energy; after the break its linear springs hold strain energy [J].
+  static double bond_strain_energy(const Params& p, const State& s) { return is_bonded(s) ? strain_energy(p, s) : 0.0; }
+
   /// Spring force and moment on piece 2 held by the state (softened while damaged), dashpots excluded.
   static ContactForce elastic_force(const Params&, const State& s) {
     const Vec3& n = s.linear.normal;

@@ -74,6 +74,7 @@
 #include "sfrcdem/lab/lab_common.hpp"
 #include "sfrcdem/observe/mean_stress.hpp"
 #include "sfrcdem/observe/energy_ledger.hpp"
+#include "sfrcdem/observe/specimen_history.hpp"
 #include "sfrcdem/observe/progress.hpp"
 #include "sfrcdem/specimen/specimen.hpp"
 
@@ -198,6 +199,8 @@ struct UniaxialCompressionResult {
   std::vector<std::size_t> cracks_at_peak;  ///< [group·kCrackModes + mode]
   std::vector<std::size_t> cracks_at_end;
   observe::EnergyReport energy;       ///< the ledger at the end
+  /// The specimen per sample (observe/specimen_history.hpp): row k is samples[k]'s instant.
+  observe::SpecimenHistory history;
   std::string stop_reason;            ///< "max_axial_strain", "post_peak" or "max_steps"
   std::vector<std::string> warnings;  ///< what makes the result doubtful (bonds broken while seating, no E window, ...)
   double initial_gap = 0.0;           ///< H0 [m]
@@ -406,7 +409,8 @@ class UniaxialCompression {
       const auto max_steps = static_cast<std::uint64_t>(params_.max_steps);
       observe::Progress progress(params_.progress, 5.0);
       progress.start(static_cast<std::size_t>(std::min<double>(
-          static_cast<double>(max_steps), std::ceil(params_.max_axial_strain / (speed_ / h0_) / run_.dt))));
+          static_cast<double>(max_steps), std::ceil(params_.max_axial_strain / (speed_ / h0_) / run_.dt))),
+          static_cast<std::size_t>(run_.step - run_.first));
       while (r.stop_reason.empty()) {
         // The ramp: speed ∝ time at the middle of the coming step, so the gap closes by ½·v·t²/t_r.
         if (run_.ramp_time > 0 && sim_.time() - t0_ < run_.ramp_time)
@@ -416,7 +420,7 @@ class UniaxialCompression {
         const double strain = axial_strain();
         const bool at_end = strain >= params_.max_axial_strain || loading >= max_steps;
         if (loading % static_cast<std::uint64_t>(params_.record_interval) == 0 || at_end) {
-          r.samples.push_back(sample());
+          record_sample(r);
           const CompressionSample& s = r.samples.back();
           if (s.axial_stress > run_.peak) {
             run_.peak = s.axial_stress;
@@ -481,6 +485,7 @@ class UniaxialCompression {
       w.value(s.step), w.value(s.time), w.value(s.axial_strain), w.value(s.axial_stress), w.value(s.stress_bottom);
       w.value(s.stress_top), w.value(s.lateral_strain), w.vector(s.cracks), w.vector(s.bonds);
     }
+    r.history.save(w);
     w.value(gauge_.cylinder), w.value(gauge_.cx), w.value(gauge_.cy), w.vector(gauge_.radial);
     w.vector(gauge_.x_shell), w.vector(gauge_.y_shell), w.vector(gauge_.r0), w.vector(gauge_.x0), w.vector(gauge_.y0);
     sim_.save(w);
@@ -523,6 +528,10 @@ class UniaxialCompression {
       rd.value(c.stress_top), rd.value(c.lateral_strain), rd.vector(c.cracks), rd.vector(c.bonds);
     }
     r.peak_index = static_cast<std::size_t>(peak_index);
+    r.history.load(rd);
+    if (r.history.rows() != r.samples.size())
+      rd.fail("the specimen history has " + std::to_string(r.history.rows()) + " rows for " +
+              std::to_string(r.samples.size()) + " samples");
     rd.value(gauge_.cylinder), rd.value(gauge_.cx), rd.value(gauge_.cy), rd.vector(gauge_.radial);
     rd.vector(gauge_.x_shell), rd.vector(gauge_.y_shell), rd.vector(gauge_.r0), rd.vector(gauge_.x0), rd.vector(gauge_.y0);
     sim_.load(rd);
@@ -580,13 +589,13 @@ class UniaxialCompression {
     const double zc = 0.5 * (z_bottom_ + z_top_), half = 0.5 * params_.lateral_gauge_fraction * h0_;
     gauge_.build(p, domain_, shell, zc - half, zc + half);
     r.lateral_gauge_particles = gauge_.size();
-    r.samples.push_back(sample());
+    record_sample(r);
     run_.peak = -1e300;
     run_.first = run_.step;
     run_.loading = true;
   }
 
-  static std::string checkpoint_signature() { return "sfrcdem-compression-1"; }  // the engine adds its own
+  static std::string checkpoint_signature() { return "sfrcdem-compression-2"; }  // the engine adds its own
 
  private:
   static Sim make(const specimen::Specimen& s, specimen::SpecimenGroups groups, const UniaxialCompressionParams& p) {
@@ -627,6 +636,14 @@ class UniaxialCompression {
   double axial_strain() const {
     const double gap = sim_.template boundary<1>().shape().point.z() - sim_.template boundary<0>().shape().point.z();
     return (h0_ - gap) / h0_;
+  }
+
+  /// A sample of the curves and the same instant's row of the specimen history.
+  void record_sample(UniaxialCompressionResult& r) {
+    r.samples.push_back(sample());
+    const CompressionSample& s = r.samples.back();
+    r.history.record(sim_, s.time, {{"axial_strain", s.axial_strain}, {"axial_stress_pa", s.axial_stress},
+                                    {"lateral_strain", s.lateral_strain}});
   }
 
   CompressionSample sample() const {
@@ -740,7 +757,8 @@ inline io::Json to_json(const UniaxialCompressionResult& r, bool with_curves = t
   };
   Json energy = Json::object();
   const observe::EnergyReport& e = r.energy;
-  energy["kinetic"] = e.kinetic, energy["strain"] = e.strain, energy["slip"] = e.slip, energy["dashpot"] = e.dashpot;
+  energy["kinetic"] = e.kinetic, energy["strain"] = e.strain, energy["bond_strain"] = e.bond_strain;
+  energy["slip"] = e.slip, energy["dashpot"] = e.dashpot;
   energy["softening"] = e.softening, energy["broken"] = e.broken, energy["transition"] = e.transition;
   energy["local_damping"] = e.local_damping, energy["boundary_work"] = e.boundary_work;
   energy["initial"] = e.initial, energy["residual"] = e.residual();

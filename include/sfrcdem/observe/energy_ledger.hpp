@@ -13,13 +13,15 @@ namespace sfrcdem::observe {
 
 struct GroupEnergy {
   std::string name;             ///< "matrix-fiber", or a wall's name
-  double strain = 0.0;          ///< [J], state
+  double strain = 0.0;          ///< [J], state: springs and bonds
+  double bond_strain = 0.0;     ///< [J], the part of `strain` held by intact bonds
   contact::EnergyTally dissipated;  ///< accumulated [J]
 };
 
 struct EnergyReport {
   double kinetic = 0.0;          ///< ½mv² + ½Iω², real masses [J]
   double strain = 0.0;           ///< springs and bonds [J]
+  double bond_strain = 0.0;      ///< the part of `strain` held by intact bonds (PFC's pbstrain) [J]
   double slip = 0.0, dashpot = 0.0, softening = 0.0, broken = 0.0;  ///< [J]
   double transition = 0.0;       ///< contact start/end mismatch, O(dt) (EnergyTally::transition) [J]
   double local_damping = 0.0;    ///< [J]

@@ -64,6 +64,7 @@
 #include "sfrcdem/io/atomic_file.hpp"
 #include "sfrcdem/io/binary.hpp"
 #include "sfrcdem/io/sealed_file.hpp"
+#include "sfrcdem/observe/specimen_history.hpp"
 #include "sfrcdem/shpb/bar.hpp"
 #include "sfrcdem/shpb/bar_system.hpp"
 #include "sfrcdem/shpb/dif.hpp"
@@ -108,6 +109,7 @@ struct SplitHopkinsonBarParams {
   double static_strength = 0.0;             ///< f_cs [Pa] for the DIF; 0 = no DIF
   double platen_stiffness_margin = 2.0;     ///< bar end cells sized for this × the face-contact estimate [-]
   int record_stride = 1;                    ///< platen/crack record every this many DEM steps
+  int history_stride = 50;                  ///< specimen history row (observe/specimen_history.hpp) every this many DEM steps
 
   void validate(std::string_view context = "") const {
     const std::string c(context);
@@ -134,6 +136,7 @@ struct SplitHopkinsonBarParams {
     require(platen_stiffness_margin >= 1 && std::isfinite(platen_stiffness_margin), c + "platen_stiffness_margin",
             ">= 1", platen_stiffness_margin);
     require(record_stride >= 1, c + "record_stride", ">= 1", record_stride);
+    require(history_stride >= 1, c + "history_stride", ">= 1", history_stride);
     switch (source.kind) {
       case SourceKind::pulse: validate_pulse(source.pulse, c + "source.pulse."); break;
       case SourceKind::elastic_striker: {
@@ -308,6 +311,8 @@ class SplitHopkinsonBar {
   std::uint64_t bar_steps() const { return bar_steps_; }
   std::uint64_t dem_steps() const { return sim_.step_count(); }
   const std::vector<SpecimenSample>& samples() const { return samples_; }
+  /// The specimen every history_stride DEM steps and at the end of the coupled phase.
+  const observe::SpecimenHistory& history() const { return history_; }
 
   /// Runs the three phases (header comment); observer(*this) after every DEM step. After
   /// load_checkpoint it continues from the saved step, to the same result bit for bit.
@@ -349,9 +354,11 @@ class SplitHopkinsonBar {
           sim_.step(dt);
           check_platen_stiffness();
           if (sim_.step_count() % static_cast<std::uint64_t>(params_.record_stride) == 0) record(t);
+          if (sim_.step_count() % static_cast<std::uint64_t>(params_.history_stride) == 0) record_history(t);
           observer(*this);
           if (t >= dem_end_ - 0.5 * dt) {
             if (samples_.empty() || samples_.back().time != t) record(t);
+            if (history_.rows() == 0 || history_.at(history_.rows() - 1, "time_s") != t) record_history(t);
             incident_platen().detach();
             transmitted_platen().detach();
             phase_ = Phase::tail;
@@ -413,6 +420,7 @@ class SplitHopkinsonBar {
     w.string(checkpoint_signature());
     w.value(dt_), w.value(phase_), w.value(bar_steps_), w.value(dem_start_), w.value(dem_end_), w.value(bars_end_);
     w.value(k_usage_), w.vector(samples_);
+    history_.save(w);
     bars_->save_state(w);
     incident_platen().allow_checkpoint(true), transmitted_platen().allow_checkpoint(true);
     try {
@@ -442,6 +450,7 @@ class SplitHopkinsonBar {
              sfrcdem::detail::format_value(dt_) + " s): the set-up or the specimen differs");
     r.value(phase_), r.value(bar_steps_), r.value(dem_start_), r.value(dem_end_), r.value(bars_end_);
     r.value(k_usage_), r.vector(samples_);
+    history_.load(r);
     bars_->load_state(r);
     incident_platen().allow_checkpoint(true), transmitted_platen().allow_checkpoint(true);
     try {
@@ -514,7 +523,7 @@ class SplitHopkinsonBar {
   enum class Phase : std::uint8_t { waiting, coupled, tail, done };
 
   static std::string checkpoint_signature() {
-    return "sfrcdem-shpb-checkpoint-1:" + std::to_string(sizeof(SpecimenSample));
+    return "sfrcdem-shpb-checkpoint-2:" + std::to_string(sizeof(SpecimenSample));
   }
 
   // Step, simulated time, rate and ETA on stderr: the remaining simulated time over the
@@ -747,6 +756,14 @@ class SplitHopkinsonBar {
     samples_.push_back(s);
   }
 
+  void record_history(double t) {
+    const auto& pi = incident_platen();
+    const auto& pt = transmitted_platen();
+    history_.record(sim_, t, {{"force_incident_n", pi.compressive_force()}, {"force_transmitted_n", pt.compressive_force()},
+                              {"displacement_incident_m", pi.axial_displacement()},
+                              {"displacement_transmitted_m", pt.axial_displacement()}});
+  }
+
   SplitHopkinsonBarParams params_;
   Sim sim_;
   std::unique_ptr<BarSystem> bars_;
@@ -766,6 +783,7 @@ class SplitHopkinsonBar {
   std::uint64_t bar_steps_ = 0;
   std::size_t initial_bonds_ = 0;
   std::vector<SpecimenSample> samples_;
+  observe::SpecimenHistory history_;
   Phase phase_ = Phase::waiting;
   double bars_end_ = std::numeric_limits<double>::infinity();
   double wall_seconds_ = 0.0;
