@@ -61,8 +61,10 @@ def read_config(path):
     try:
         with open(path) as f:
             c = json.load(f)
-    except (OSError, json.JSONDecodeError) as e:
+    except (OSError, ValueError) as e:
         raise ConfigError(f"{path}: {e}")
+    if not isinstance(c, dict):
+        raise ConfigError("config must be a JSON object")
     known = {"description", "mixes", "specimen", "groups", "static", "shpb", "rates", "jobs", "bin"}
     for k in c:
         if k not in known:
@@ -77,7 +79,9 @@ def read_config(path):
         if name in names or "/" in name:
             raise ConfigError(f"{p}.name '{name}' is repeated or holds a '/'")
         names.add(name)
-    need(c, "config", "specimen", "object")
+    spec = need(c, "config", "specimen", "object")
+    if "fiber" in spec and not isinstance(spec["fiber"], dict):
+        raise ConfigError("config.specimen.fiber must be an object")
     need(c, "config", "groups", "string")
     st = need(c, "config", "static", "object")
     geometry = need(st, "config.static", "geometry", "string")
@@ -85,9 +89,26 @@ def read_config(path):
         raise ConfigError("config.static.geometry must be 'cylinder_of_diameter' or 'same_specimen'")
     if geometry == "cylinder_of_diameter":
         positive(st, "config.static", "height_ratio")
+        # The static cylinder takes the specimen's diameter (or its smaller box side); the rest of
+        # the specimen spec is build_specimen's to check, with its own JSON paths.
+        domain = need(spec, "config.specimen", "domain", "object")
+        if domain.get("shape") == "cylinder":
+            positive(domain, "config.specimen.domain", "diameter")
+        else:
+            size = need(domain, "config.specimen.domain", "size", "array")
+            if len(size) != 3 or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0 for x in size):
+                raise ConfigError("config.specimen.domain.size must be three numbers > 0")
     need(st, "config.static", "test", "object")
     sh = need(c, "config", "shpb", "object")
-    need(sh, "config.shpb", "source", "object")
+    source = need(sh, "config.shpb", "source", "object")
+    if "amplitude" in source:
+        need(source, "config.shpb.source", "amplitude", "number")
+    elif "strains" in source:
+        strains = need(source, "config.shpb.source", "strains", "array")
+        if not all(isinstance(e, (int, float)) and not isinstance(e, bool) and math.isfinite(e) for e in strains):
+            raise ConfigError("config.shpb.source.strains must hold numbers")
+    else:
+        raise ConfigError("config.shpb.source needs an 'amplitude' or 'strains' (what each rate scales)")
     for k in ("specimen", "specimen_file", "static_strength"):
         if k in sh:
             raise ConfigError(f"config.shpb.{k} is set by the campaign (leave it out)")
@@ -99,7 +120,7 @@ def read_config(path):
         if name in rates or "/" in name:
             raise ConfigError(f"{p}.name '{name}' is repeated or holds a '/'")
         rates.add(name)
-    if "jobs" in c and (not isinstance(c["jobs"], int) or c["jobs"] < 1):
+    if "jobs" in c and (not isinstance(c["jobs"], int) or isinstance(c["jobs"], bool) or c["jobs"] < 1):
         raise ConfigError("config.jobs must be a whole number >= 1")
     return c
 
@@ -110,10 +131,8 @@ def scaled_source(source, s):
     src = copy.deepcopy(source)
     if "amplitude" in src:
         src["amplitude"] *= s
-    elif "strains" in src:
-        src["strains"] = [e * s for e in src["strains"]]
     else:
-        raise ConfigError("config.shpb.source needs an 'amplitude' or 'strains' to scale per rate")
+        src["strains"] = [e * s for e in src["strains"]]
     return src
 
 

@@ -105,7 +105,12 @@ if(SFRCDEM_BUILD_EXAMPLES)
   add_test(NAME examples/campaign/stop_resume_table_and_figures
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/campaign.sh ${PROJECT_SOURCE_DIR}/scripts/campaign.py
             ${CMAKE_CURRENT_SOURCE_DIR}/examples/campaign_tiny.json $<TARGET_FILE_DIR:shpb> ${example_work}/campaign)
-  set_tests_properties(examples/campaign/stop_resume_table_and_figures PROPERTIES LABELS examples)
+  add_test(NAME examples/campaign/config_reader_mutations
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/campaign_config_mutations.py
+            ${PROJECT_SOURCE_DIR}/scripts/campaign.py ${CMAKE_CURRENT_SOURCE_DIR}/examples/campaign_tiny.json
+            ${example_work}/campaign_mutations)
+  set_tests_properties(examples/campaign/stop_resume_table_and_figures examples/campaign/config_reader_mutations
+                       PROPERTIES LABELS examples)
   # Without a static strength source the SHPB reports no DIF; a stated value needs its origin.
   file(WRITE ${example_work}/shpb_no_strength_source.json "{\"static_strength\": {\"value_pa\": 40e6}}")
   add_test(NAME examples/shpb/static_strength_without_source_is_refused
