@@ -20,11 +20,7 @@ using contact::SoftBond;
 
 namespace {
 
-/// doctest::Approx with a purely relative tolerance: Approx's default scale of 1 adds an
-/// absolute tolerance of `epsilon`, which would pass anything for quantities far below 1.
-inline doctest::Approx rel(double expected, double tolerance = 1e-12) {
-  return sfrcdem::testing::approx(expected).epsilon(tolerance).scale(0.0);
-}
+using sfrcdem::testing::rel;  // purely relative (tests/support/approx.hpp)
 
 constexpr double pi = std::numbers::pi;
 

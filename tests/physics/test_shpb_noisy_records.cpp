@@ -70,7 +70,7 @@ WaveAnalysisSetup wave_setup(const SyntheticShpbParams& p) {
   return w;
 }
 
-double rel(double a, double b) { return std::abs(a / b - 1.0); }
+using sfrcdem::testing::relative_error;
 
 // Strain histories of a table's channels as a user would feed analyze_waves() directly:
 // bridge-converted, signed and averaged, without conditioning.
@@ -121,13 +121,13 @@ TEST_CASE("noisy record: robust front within 2 samples, peak stress and strain r
           " 1/s (", 100 * (rate / clean.strain_rate - 1), " %, ",
           100 * (rate / old_clean.three_wave.plateau_strain_rate - 1), " %)");
   CHECK(std::abs(front) <= 2.0 + 1e-9);
-  CHECK(rel(peak, clean.waves.three_wave.peak_stress) <= 5e-3);
-  CHECK(rel(rate, clean.strain_rate) <= 1e-2);
+  CHECK(relative_error(peak, clean.waves.three_wave.peak_stress) <= 5e-3);
+  CHECK(relative_error(rate, clean.strain_rate) <= 1e-2);
   // What the 20 kHz low-pass itself costs on this record (the clean record, filtered or not).
   MESSAGE("20 kHz low-pass on the clean record: peak ", 100 * (clean.waves.three_wave.peak_stress / old_clean.three_wave.peak_stress - 1),
           " %, plateau rate ", 100 * (clean.strain_rate / old_clean.three_wave.plateau_strain_rate - 1), " %");
-  CHECK(rel(peak, old_clean.three_wave.peak_stress) <= 1e-2);
-  CHECK(rel(rate, old_clean.three_wave.plateau_strain_rate) <= 3e-2);
+  CHECK(relative_error(peak, old_clean.three_wave.peak_stress) <= 1e-2);
+  CHECK(relative_error(rate, old_clean.three_wave.plateau_strain_rate) <= 3e-2);
   // Nothing silent: the clipped spike is reported on every channel with its time, and the
   // trigger_fraction pick that the noise would have given.
   int clipped = 0;
@@ -162,8 +162,8 @@ TEST_CASE("noisy record: robust front within 2 samples, peak stress and strain r
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     const RecordsAnalysis r = analyze_records(synthetic_record(noisy(seed), run), s);
     fronts.push_back(std::abs(r.arrival_time - old_clean.incident_arrival_time) / h);
-    peaks.push_back(rel(r.waves.three_wave.peak_stress, clean.waves.three_wave.peak_stress));
-    rates.push_back(rel(r.strain_rate, clean.strain_rate));
+    peaks.push_back(relative_error(r.waves.three_wave.peak_stress, clean.waves.three_wave.peak_stress));
+    rates.push_back(relative_error(r.strain_rate, clean.strain_rate));
   }
   auto quantile = [](std::vector<double> v, double q) {
     std::sort(v.begin(), v.end());
@@ -300,5 +300,5 @@ TEST_CASE("dispersion correction restores the face waves of a record dispersed b
   CHECK(cor.waves.three_wave.peak_stress == approx(ref_a.waves.three_wave.peak_stress).epsilon(1e-4));
   CHECK(cor.strain_rate == approx(ref_a.strain_rate).epsilon(1e-4));
   CHECK(cor.waves.three_wave.strain_at_peak == approx(ref_a.waves.three_wave.strain_at_peak).epsilon(1e-3));
-  CHECK(rel(raw.waves.three_wave.strain_at_peak, ref_a.waves.three_wave.strain_at_peak) > 0.01);
+  CHECK(relative_error(raw.waves.three_wave.strain_at_peak, ref_a.waves.three_wave.strain_at_peak) > 0.01);
 }

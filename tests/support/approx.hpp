@@ -6,6 +6,7 @@
 // that should be zero, compare |a| with an explicit absolute bound instead.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <limits>
 
 namespace sfrcdem::testing {
@@ -13,4 +14,8 @@ namespace sfrcdem::testing {
 inline doctest::Approx approx(double value) {
   return doctest::Approx(value).scale(std::numeric_limits<double>::min());
 }
+/// approx(expected) within a relative `tolerance` (default: the rounding of a few operations).
+inline doctest::Approx rel(double expected, double tolerance = 1e-12) { return approx(expected).epsilon(tolerance); }
+/// |a/b − 1|: for a bound checked and printed as a number, CHECK(relative_error(a, b) <= 1e-3).
+inline double relative_error(double a, double b) { return std::abs(a / b - 1.0); }
 }  // namespace sfrcdem::testing
