@@ -9,28 +9,49 @@
 
 namespace sfrcdem::contact {
 
+/// The rotation of one contact over one step: the smallest rotation taking unit `n_old` to unit
+/// `n_new`, then `twist_angle` about `n_new`, then removal of any residual normal part
+/// (round-off). Built once per contact and step and applied to each of its stored vectors (the
+/// linear part's shear force, a bond's shear force and bending moment): the axis, the tilt's
+/// sine and cosine and the twist's are computed once instead of once per vector, with the same
+/// arithmetic, so the result is bit for bit that of building it for each vector.
+class FrameRotation {
+ public:
+  FrameRotation(const Vec3& n_old, const Vec3& n_new, double twist_angle) : n_(n_new) {
+    const Vec3 axis = n_old.cross(n_new);
+    s_ = axis.norm();        // sin of the tilt
+    c_ = n_old.dot(n_new);   // cos of the tilt
+    tilt_ = s_ > 1e-300;
+    if (tilt_) k_ = axis / s_;
+    twist_ = twist_angle != 0.0;
+    if (twist_) {
+      // Per-step twists are tiny (~1e-4 rad): the series is exact to round-off below 1e-3 rad
+      // (next terms φ⁴/24, φ⁵/120) and saves a sin/cos per contact.
+      const double t2 = twist_angle * twist_angle;
+      const bool small = std::abs(twist_angle) < 1e-3;
+      ct_ = small ? 1.0 - 0.5 * t2 : std::cos(twist_angle);
+      st_ = small ? twist_angle * (1.0 - t2 / 6.0) : std::sin(twist_angle);
+    }
+  }
+  /// `v` carried into the new plane.
+  Vec3 apply(const Vec3& v) const {
+    Vec3 r = v;
+    // Rodrigues: r cosθ + (k × r) sinθ + k (k·r)(1 − cosθ)
+    if (tilt_) r = r * c_ + k_.cross(r) * s_ + k_ * (k_.dot(r) * (1.0 - c_));
+    if (twist_) r = r * ct_ + n_.cross(r) * st_ + n_ * (n_.dot(r) * (1.0 - ct_));
+    return r - n_ * n_.dot(r);
+  }
+
+ private:
+  Vec3 n_, k_ = Vec3::Zero();
+  double s_ = 0.0, c_ = 1.0, ct_ = 1.0, st_ = 0.0;
+  bool tilt_ = false, twist_ = false;
+};
+
 /// Rotates `v` by the smallest rotation taking unit `n_old` to unit `n_new`, then by
 /// `twist_angle` about `n_new`, then removes any residual normal part (round-off).
 inline Vec3 rotate_into_plane(const Vec3& v, const Vec3& n_old, const Vec3& n_new, double twist_angle) {
-  Vec3 r = v;
-  const Vec3 axis = n_old.cross(n_new);
-  const double s = axis.norm();          // sin of the tilt
-  const double c = n_old.dot(n_new);     // cos of the tilt
-  if (s > 1e-300) {
-    const Vec3 k = axis / s;
-    // Rodrigues: r cosθ + (k × r) sinθ + k (k·r)(1 − cosθ)
-    r = r * c + k.cross(r) * s + k * (k.dot(r) * (1.0 - c));
-  }
-  if (twist_angle != 0.0) {
-    // Per-step twists are tiny (~1e-4 rad): the series is exact to round-off below 1e-3 rad
-    // (next terms φ⁴/24, φ⁵/120) and saves a sin/cos per contact and stored vector.
-    const double t2 = twist_angle * twist_angle;
-    const bool small = std::abs(twist_angle) < 1e-3;
-    const double ct = small ? 1.0 - 0.5 * t2 : std::cos(twist_angle);
-    const double st = small ? twist_angle * (1.0 - t2 / 6.0) : std::sin(twist_angle);
-    r = r * ct + n_new.cross(r) * st + n_new * (n_new.dot(r) * (1.0 - ct));
-  }
-  return r - n_new * n_new.dot(r);
+  return FrameRotation(n_old, n_new, twist_angle).apply(v);
 }
 
 /// Same for a vector with a normal part (bond moments): the twist part follows the normal,

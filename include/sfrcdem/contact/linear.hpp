@@ -134,8 +134,14 @@ struct LinearPart {
 
   static ContactForce force(const LinearParams& p, const ContactGeometry& g, LinearState& s, double dt,
                             EnergyTally& tally) {
+    return force(p, g, s, dt, tally, FrameRotation(s.normal, g.normal, g.twist_angle));
+  }
+  /// The same with the contact's frame rotation of this step already built (a bonded law shares
+  /// it between its linear part and its bond): `frame` must take s.normal to g.normal.
+  static ContactForce force(const LinearParams& p, const ContactGeometry& g, LinearState& s, double dt,
+                            EnergyTally& tally, const FrameRotation& frame) {
     const Vec3& n = g.normal;
-    const Vec3 shear_old = rotate_into_plane(s.shear_force, s.normal, n, g.twist_angle);
+    const Vec3 shear_old = frame.apply(s.shear_force);
     s.normal = n;
     const double overlap = p.reference_gap - g.gap;
     if (overlap < 0.0) {  // notional surfaces apart: the linear part carries nothing

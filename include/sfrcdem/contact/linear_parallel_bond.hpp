@@ -177,13 +177,15 @@ struct LinearParallelBond {
 
   static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
     ContactForce out;
-    // The bond reads the previous frame from s.linear.normal, which LinearPart::force overwrites:
-    // the bond goes first.
-    if (s.status == BondStatus::bonded) out = bond_force(p, g, s, tally);
+    // One frame rotation (s.linear.normal → g.normal, with the twist) for the linear part's
+    // shear and the bond's shear and bending: the bond goes first, as LinearPart::force moves
+    // s.linear.normal on.
+    const FrameRotation frame(s.linear.normal, g.normal, g.twist_angle);
+    if (s.status == BondStatus::bonded) out = bond_force(p, g, s, tally, frame);
     // A bond keeps the contact alive when the linear part lets go, so the engine's release
     // does not run: book the linear part's last half step here (as the engine would).
     if (s.linear.active && !LinearPart::engaged(p, g)) LinearPart::release(s.linear, g, tally);
-    const ContactForce lin = LinearPart::force(p, g, s.linear, dt, tally);
+    const ContactForce lin = LinearPart::force(p, g, s.linear, dt, tally, frame);
     out.force += lin.force;
     out.moment += lin.moment;
     return out;
@@ -259,15 +261,15 @@ struct LinearParallelBond {
     s.bond_bending_moment.setZero();
   }
 
-  static ContactForce bond_force(const Params& p, const ContactGeometry& g, State& s, EnergyTally& tally) {
+  static ContactForce bond_force(const Params& p, const ContactGeometry& g, State& s, EnergyTally& tally,
+                                 const FrameRotation& frame) {
     const Vec3& n = g.normal;
-    const Vec3& n_old = s.linear.normal;
     const BondSection& b = s.section;
     // History in the current frame: magnitudes kept exactly, so a rigid motion loads nothing.
     const double fn_old = s.bond_normal_force;
     const double mt_old = s.bond_twisting_moment;
-    const Vec3 fs_old = rotate_into_plane(s.bond_shear_force, n_old, n, g.twist_angle);
-    const Vec3 mb_old = rotate_into_plane(s.bond_bending_moment, n_old, n, g.twist_angle);
+    const Vec3 fs_old = frame.apply(s.bond_shear_force);
+    const Vec3 mb_old = frame.apply(s.bond_bending_moment);
 
     const Vec3& dd = g.displacement_increment;
     const Vec3& dth = g.rotation_increment;

@@ -351,8 +351,11 @@ struct SoftBond {
     // Driven past the point where the engine would have ended it: book the end, then the
     // linear part carries nothing (and zeroes its state).
     if (g.gap - p.reference_gap > 0.0) book_release(s, g, tally);
-    const Vec3 n_old = s.linear.normal;  // LinearPart::force moves the frame on
-    ContactForce out = LinearPart::force(linear_params(p, s.status != BondStatus::never_bonded), g, s.linear, dt, tally);
+    // One frame rotation for the linear part's shear and the moment (LinearPart::force moves
+    // s.linear.normal on).
+    const FrameRotation frame(s.linear.normal, g.normal, g.twist_angle);
+    ContactForce out =
+        LinearPart::force(linear_params(p, s.status != BondStatus::never_bonded), g, s.linear, dt, tally, frame);
     if (p.unbonded_moment_resistance == 0 || !s.linear.active) {
       s.twisting_moment = 0.0;
       s.bending_moment.setZero();
@@ -366,7 +369,7 @@ struct SoftBond {
     const Vec3 dth_b = dth - dth_t * n;
     const double kb = s.kn * s.section.inertia, kt = s.ks * s.section.polar;
 
-    const Vec3 mb_old = rotate_into_plane(s.bending_moment, n_old, n, g.twist_angle);
+    const Vec3 mb_old = frame.apply(s.bending_moment);
     Vec3 mb = mb_old - kb * dth_b;
     s.bending_slip = limit_moment(mb, mb_old, dth_b, kb, p.bending_friction_multiplier * fn * s.section.radius / 4.0, tally);
 
@@ -389,8 +392,9 @@ struct SoftBond {
     // Old state, carried into the current frame.
     const double d_old = s.damage;
     const double fn_old = s.normal_force, mt_old = s.twisting_moment;
-    const Vec3 fs_old = rotate_into_plane(s.shear_force, n_old, n, g.twist_angle);
-    const Vec3 mb_old = rotate_into_plane(s.bending_moment, n_old, n, g.twist_angle);
+    const FrameRotation frame(n_old, n, g.twist_angle);
+    const Vec3 fs_old = frame.apply(s.shear_force);
+    const Vec3 mb_old = frame.apply(s.bending_moment);
     const double energy_old = bonded_energy(s, fn_old, fs_old, mt_old, mb_old, d_old);
     const Vec3 force_old = damaged_normal(fn_old, d_old) * n + fs_old;
     const Vec3 moment_old = mt_old * n + (1.0 - d_old) * mb_old;
