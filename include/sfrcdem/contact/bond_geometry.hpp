@@ -14,6 +14,7 @@
 // shear, compression strengthens it, tension weakens it.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdint>
 #include <numbers>
 #include <utility>
@@ -142,14 +143,26 @@ struct BondStresses {
   double shear_strength = 0.0;  ///< τ̄c [Pa]
 };
 
-/// Strengths of a bond, in the form the checks use (tan φ computed once per call).
+/// Strengths of a bond, in the form the checks use.
 struct BondStrength {
   double tensile = 0.0;   ///< σc [Pa]
   double cohesion = 0.0;  ///< c [Pa]
   double tan_phi = 0.0;   ///< tan φ [-]
 
   static BondStrength of(double tensile_strength, double cohesion, double friction_angle_degrees) {
-    return {tensile_strength, cohesion, std::tan(friction_angle_degrees * std::numbers::pi / 180.0)};
+    return {tensile_strength, cohesion, tan_of_degrees(friction_angle_degrees)};
+  }
+  /// tan φ for φ in degrees. Every bond of a group has the same φ and the force loop visits a
+  /// law's contacts in one pass, so the last angle is remembered (per thread): the same value
+  /// as std::tan, without a libm call per bond and step (6 % of W2 in the profile).
+  static double tan_of_degrees(double degrees) {
+    thread_local double last_degrees = std::numeric_limits<double>::quiet_NaN();
+    thread_local double last_tan = 0.0;
+    if (degrees != last_degrees) {
+      last_tan = std::tan(degrees * std::numbers::pi / 180.0);
+      last_degrees = degrees;
+    }
+    return last_tan;
   }
   /// τ̄c(σ_avg) with the cap at σc (docs/model.md §2.5).
   double shear_strength(double average_normal) const {
