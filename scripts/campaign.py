@@ -360,6 +360,31 @@ def gather(c, runs, out):
                          f"{res['dif_ceb_fip_1990']:.3f} | {res['dif_fib_mc2010']:.3f} | {res['dif_tedesco_ross_1998']:.3f} | "
                          f"{r_eq:.3f} | {'yes' if r_eq <= 0.05 else '**no** (flagged)'} |")
         summary["mixes"][mix] = entry
+    # The specimen at the end of each SHPB run (its specimen_history.csv, docs/measurements.md):
+    # residual contact ratio, cracks and absorbed energy by interface (V14-V17 of docs/targets.md).
+    lines += ["", "| mix | rate | ε̇ [1/s] | residual contact ratio | cracks ITZ | cracks matrix | cracks fibre–matrix | absorbed total [J] | ITZ [J] | matrix [J] | fibre–matrix [J] | fibre [J] | kinetic at the end [J] |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for mix in mixes:
+        for rn in rate_names:
+            res = rows.get(mix, {"shpb": {}})["shpb"].get(rn)
+            hist = os.path.join(out, mix, "shpb_" + rn, "specimen_history.csv")
+            if not res or not os.path.exists(hist):
+                continue
+            import csv
+            with open(hist, newline="") as f:
+                last = list(csv.DictReader(f))[-1]
+            g = lambda k: float(last.get(k, "nan"))  # noqa: E731
+            end = {"residual_contact_ratio": res["specimen"]["residual_contact_ratio"],
+                   "cracks_itz": g("cracks_matrix-aggregate"), "cracks_matrix": g("cracks_matrix-matrix"),
+                   "cracks_fiber_matrix": g("cracks_fiber-matrix"), "absorbed_total_j": g("absorbed_total_j"),
+                   "absorbed_itz_j": g("absorbed_itz_j"), "absorbed_matrix_j": g("absorbed_matrix_j"),
+                   "absorbed_fiber_matrix_j": g("absorbed_fiber_matrix_j"), "absorbed_fiber_j": g("absorbed_fiber_j"),
+                   "kinetic_j": g("kinetic_j")}
+            summary["mixes"][mix]["shpb"][rn]["end"] = end
+            lines.append(f"| {mix} | {rn} | {res['strain_rate_per_s']:.1f} | {end['residual_contact_ratio']:.3f} | "
+                         f"{end['cracks_itz']:.0f} | {end['cracks_matrix']:.0f} | {end['cracks_fiber_matrix']:.0f} | "
+                         f"{end['absorbed_total_j']:.4g} | {end['absorbed_itz_j']:.4g} | {end['absorbed_matrix_j']:.4g} | "
+                         f"{end['absorbed_fiber_matrix_j']:.4g} | {end['absorbed_fiber_j']:.4g} | {end['kinetic_j']:.3g} |")
     if worst_code_mismatch > 1e-9:
         sys.exit(f"campaign: the DIF code curves here differ from shpb/dif.hpp by {worst_code_mismatch:.3g} (relative)")
     summary["dif_code_curves_checked_against_runs"] = worst_code_mismatch
@@ -407,11 +432,15 @@ def figures(c, runs, rows, out):
     n = len(rate_names)
     fig, axes = plt.subplots(1, n, figsize=(3.3 * n, 3.4), sharey=True, squeeze=False)
     for ax, rn in zip(axes[0], rate_names):
+        peak_strain = 0.0
         for mix in mixes:
             r = by_id[(mix, "shpb", rn)]
             if r.done():
                 e, s = read_csv(os.path.join(r.dir, "history.csv"), "strain_three_wave", "stress_three_wave_pa")
                 ax.plot([100 * v for v in e], [v / 1e6 for v in s], label=mix)
+                peak_strain = max(peak_strain, rows[mix]["shpb"][rn]["strain_at_peak"])
+        if peak_strain > 0:  # the peak and the softening after it, not the whole tail
+            ax.set_xlim(0, 400 * peak_strain)
         ax.set(xlabel="strain [%]", title=f"rate {rn}")
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("three-wave stress [MPa]")

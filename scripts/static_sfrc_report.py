@@ -38,9 +38,18 @@ for k, r, rows in runs:
             first = ", ".join(f"{g} {row['cracks_' + g]}" for g in groups if int(row["cracks_" + g]) > 0)
             break
     wall = r["wall_time_s"]["total"] / 60 if isinstance(r.get("wall_time_s"), dict) else float("nan")
+    if itz is None:  # the test ended before 0.25 %: the ITZ fraction at its end instead
+        last = rows[-1]
+        g = "matrix-aggregate"
+        lost = int(last["cracks_" + g])
+        left = int(last["bonds_" + g]) if "bonds_" + g in last else 0
+        itz_text = (f"— (ended at {100 * float(last['axial_strain']):.3f} %: {100 * lost / (lost + left):.1f} % there)"
+                    if lost + left > 0 else "n/a")
+    else:
+        itz_text = f"{100 * itz:.1f} %"
     lines.append(f"| SFRC{k} | {r['particles']} | {total} | {r['youngs_modulus_pa'] / 1e9:.2f} | {r['poisson_ratio']:.3f} | "
                  f"{r['ucs_pa'] / 1e6:.2f} | {100 * r['strain_at_peak']:.3f} | {gain} | "
-                 f"{'n/a' if itz is None else f'{100 * itz:.1f} %'} | {r.get('bonds_broken_before_10_percent_of_peak', 'n/a')} | "
+                 f"{itz_text} | {r.get('bonds_broken_before_10_percent_of_peak', 'n/a')} | "
                  f"{first} | {wall:.1f} |")
 table = "\n".join(lines) + "\n"
 print(table)

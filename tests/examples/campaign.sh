@@ -3,7 +3,7 @@
 #  1. SIGTERM to the driver while an SHPB run is going: exit 143, the running programs stop at a
 #     step boundary and checkpoint;
 #  2. the same command again finishes every run (the interrupted one with --resume), writes the
-#     table with one row per mix and rate and every figure;
+#     two tables with one row per mix and rate, and every figure;
 #  3. --plan lists every run done, --slurm writes the job arrays, a bad config names its JSON path.
 # Usage: campaign.sh CAMPAIGN_PY CONFIG BINDIR WORKDIR
 set -euo pipefail
@@ -38,8 +38,8 @@ grep -l -- "--resume" "$work"/out/*/*/run.log > /dev/null || { echo "campaign.sh
 for d in SFRC0/specimen SFRC0/static SFRC0/shpb_low SFRC0/shpb_high SFRC1/specimen SFRC1/static SFRC1/shpb_low SFRC1/shpb_high; do
   [ -s "$work/out/$d/results.json" ] || { echo "campaign.sh: $d has no results.json" >&2; exit 1; }
 done
-rows=$(grep -c '^| SFRC' "$work/out/campaign.md")
-[ "$rows" -eq 4 ] || { echo "campaign.sh: campaign.md has $rows rows, expected 4" >&2; exit 1; }
+rows=$(grep -c '^| SFRC' "$work/out/campaign.md")  # one per mix and rate in each of the two tables
+[ "$rows" -eq 8 ] || { echo "campaign.sh: campaign.md has $rows rows, expected 8" >&2; exit 1; }
 for f in static_stress_strain.png dynamic_stress_strain.png dif_vs_rate.png peak_vs_rate.png; do
   [ -s "$work/out/figures/$f" ] || { echo "campaign.sh: figure $f missing" >&2; exit 1; }
 done
