@@ -20,6 +20,7 @@ Progress (runs done, running, elapsed, ETA) goes to stderr.
 """
 import argparse
 import copy
+import csv
 import json
 import math
 import os
@@ -311,7 +312,6 @@ def read_json(path):
 
 
 def read_csv(path, x, y):
-    import csv
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     return [float(r[x]) for r in rows], [float(r[y]) for r in rows]
@@ -370,7 +370,6 @@ def gather(c, runs, out):
             hist = os.path.join(out, mix, "shpb_" + rn, "specimen_history.csv")
             if not res or not os.path.exists(hist):
                 continue
-            import csv
             with open(hist, newline="") as f:
                 last = list(csv.DictReader(f))[-1]
             g = lambda k: float(last.get(k, "nan"))  # noqa: E731
