@@ -17,8 +17,10 @@
 // group, energy ledger by group, the config and the version), DIR/stress_strain.csv (one row
 // per sample: strain, stresses, lateral strain, cracks and intact bonds per group),
 // DIR/specimen_history.csv (the same samples: contacts, bonds and cracks by group and mode, the
-// energy ledger by kind and the absorbed energy by phase; docs/measurements.md) and, for a
-// built specimen, DIR/specimen.json + specimen.bin (reloadable with "specimen_file").
+// energy ledger by kind, the absorbed energy by phase, core contacts, fragments, fibre stress;
+// docs/measurements.md), DIR/fiber_bonds.csv, fragments.csv and damage_section.csv (the end
+// state), DIR/vtk/ (VTK frames at the strains of config.vtk and at the end) and, for a built
+// specimen, DIR/specimen.json + specimen.bin (reloadable with "specimen_file").
 //
 // Default: the small SFRC1 cylinder of examples/build_specimen (Ø20 × 40 mm, 30 % of 4–8 mm
 // aggregates, 1 % of 12 mm fibres, about 10 800 particles) with the calibrated groups
@@ -26,6 +28,9 @@
 // of the peak after it: a concrete-like curve (docs/calibration.md §4). "groups": "study" runs
 // the study's table as printed (UCS ≈ 350 MPa on mortar: docs/lab.md §4).
 #include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -33,9 +38,11 @@
 
 #include <sfrcdem/core/stop_request.hpp>
 #include <sfrcdem/io/atomic_file.hpp>
+#include <sfrcdem/io/vtk_series.hpp>
 #include <sfrcdem/io/group_table_json.hpp>
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/lab/calibration.hpp>
+#include <sfrcdem/lab/specimen_outputs.hpp>
 #include <sfrcdem/lab/uniaxial_compression.hpp>
 #include <sfrcdem/specimen/builder.hpp>
 #include <sfrcdem/version.hpp>
@@ -80,7 +87,8 @@ const char* kDefaultConfig = R"json({
     "itz_strain": 0.0025,
     "itz_group": "matrix-aggregate",
     "platen_contact": {"effective_modulus": 100.0e9, "stiffness_ratio": 1.5, "friction": 0.0}
-  }
+  },
+  "vtk": {"strains": [0.001, 0.002, 0.003], "end": true}
 })json";
 
 /// config.scaling applied to the table (stiffness_ratio 0: κ left as the table has it).
@@ -113,7 +121,7 @@ specimen::SpecimenGroups apply_scaling(const specimen::SpecimenGroups& groups, c
 int run(const examples::Options& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "groups", "scaling"});
-  io::require_keys(config, "config", {"description", "specimen", "specimen_file", "groups", "scaling", "test"});
+  io::require_keys(config, "config", {"description", "specimen", "specimen_file", "groups", "scaling", "test", "vtk"});
   const specimen::SpecimenGroups groups = apply_scaling(io::study_or_group_table(config.at("groups"), "config.groups"),
                                                         examples::object(config, "config", "scaling"));
   lab::UniaxialCompressionParams defaults;
@@ -156,11 +164,35 @@ int run(const examples::Options& opt) {
     if (!opt.quiet) std::fprintf(stderr, "compression: resumed from %s at step %llu\n", checkpoint.string().c_str(),
                                  static_cast<unsigned long long>(t.steps_run()));
   }
+  // VTK frames (docs/measurements.md §4) at the strains of config.vtk, into DIR/vtk.
+  io::FrameSchedule vtk = config.contains("vtk") ? io::frame_schedule_from_json(config.at("vtk"), "config.vtk")
+                                                 : io::FrameSchedule{};
+  std::optional<io::VtkSeries> series;
+  const observe::SpecimenAxes axes = observe::specimen_axes(s.particles, Vec3::UnitZ());
+  auto write_frame = [&] {
+    const auto& sim = t.simulation();
+    if (series->frames() > 0 && !(sim.time() > series->frame_times().back())) return;  // this instant is written
+    const io::VtkDisc platens[] = {
+        {Vec3(axes.centre.x(), axes.centre.y(), sim.template boundary<0>().shape().point.z()), Vec3::UnitZ(), axes.radius, "bottom_platen"},
+        {Vec3(axes.centre.x(), axes.centre.y(), sim.template boundary<1>().shape().point.z()), -Vec3::UnitZ(), axes.radius, "top_platen"}};
+    series->write_frame(sim, sim.time(), s.fiber, platens);
+  };
+  if (!vtk.empty()) {
+    series.emplace(out / "vtk", "compression");
+    if (opt.resume) {  // keep the frames up to the checkpoint's instant, and their strains
+      series->resume(std::nextafter(t.simulation().time(), std::numeric_limits<double>::infinity()));
+      vtk.skip_to(t.axial_strain());
+    }
+  }
   lab::CompressionRunOptions ro;
+  ro.on_sample = [&](const lab::CompressionSample& c) {
+    if (series && vtk.due(c.axial_strain)) write_frame();
+  };
   ro.checkpoint_path = checkpoint;
   ro.checkpoint_interval_s = opt.checkpoint_interval_s;
   const core::StopOnSignal stop_on_signal;  // SIGINT/SIGTERM: checkpoint at the next step, then exit
   const lab::UniaxialCompressionResult r = t.run(ro);
+  if (series && vtk.at_end()) write_frame();
 
   // 3. Outputs.
   Json results = lab::to_json(r, false);
@@ -174,6 +206,7 @@ int run(const examples::Options& opt) {
                          {"fiber_volume_fraction", s.report.fiber_volume_fraction.achieved},
                          {"matrix_porosity", s.report.matrix_porosity.achieved},
                          {"locked_in_mean_stress_pa", s.report.mean_stress}};
+  results["specimen_end"] = lab::write_specimen_outputs(t.simulation(), r.history, out);
   results["resumed"] = opt.resume;
   results["threads_requested"] = opt.threads;
   results["threads_used"] = 1;

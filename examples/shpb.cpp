@@ -16,7 +16,9 @@
 // strain rate, forces and R on the face clock), DIR/specimen.csv (platen forces, velocities,
 // displacements, crack, bond and contact counts per DEM step), DIR/specimen_history.csv (every
 // history_stride DEM steps: contacts, bonds and cracks by group and mode, the energy ledger by
-// kind, the absorbed energy by phase; docs/measurements.md) and, for a built specimen,
+// kind, the absorbed energy by phase, core contacts, fragments, fibre stress; docs/measurements.md),
+// DIR/fiber_bonds.csv, fragments.csv and damage_section.csv (the end state), DIR/vtk/ (VTK frames
+// at the platen strains of config.vtk and at the end) and, for a built specimen,
 // DIR/specimen.json + specimen.bin + specimen.vtu (the specimen as tested, reloadable with
 // "specimen_file"). The DIF is against config.static_strength: by default the UCS of the
 // quasi-static compression test of the same mix and groups (lab/static_strength.hpp), never a
@@ -28,14 +30,17 @@
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <sfrcdem/boundary/bar_interface.hpp>
 #include <sfrcdem/io/atomic_file.hpp>
+#include <sfrcdem/io/vtk_series.hpp>
 #include <sfrcdem/io/group_table_json.hpp>
 #include <sfrcdem/io/json_params.hpp>
+#include <sfrcdem/lab/specimen_outputs.hpp>
 #include <sfrcdem/lab/static_strength.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
@@ -123,7 +128,8 @@ const char* kDefaultConfig = R"({
     "test": {"platen_speed": 0.5, "max_axial_strain": 0.01, "post_peak_stress_fraction": 0.7}
   },
   "record_stride": 1,
-  "history_stride": 50
+  "history_stride": 50,
+  "vtk": {"strains": [0.002, 0.004], "end": true}
 })";
 
 double positive(const Json& j, const std::string& path, const std::string& key) {
@@ -368,7 +374,7 @@ TestConfig read_test_config(const Json& config) {
   io::require_keys(config, "config",
                    {"description", "specimen", "specimen_file", "groups", "platen_contact", "incident_bar", "transmitted_bar",
                     "source", "time_step_safety", "specimen_duration_s", "static_strength", "record_stride",
-                    "history_stride"});
+                    "history_stride", "vtk"});
   TestConfig c{io::study_or_group_table(config.at("groups"), "config.groups"),
                io::params_from_json<contact::LinearParams>(examples::object(config, "config", "platen_contact"),
                                                            "config.platen_contact"),
@@ -435,6 +441,7 @@ int run(const examples::Options& opt) {
 
   // 3. The bars around it, and the test.
   Shpb test(sp, std::move(sim));
+  test.set_specimen_probe(specimen::specimen_probe(s, sp.axis));  // core contacts, fragments, fibre stress
   if (!opt.quiet)
     std::fprintf(stderr, "shpb: dt %.4g s (Courant %.5f), bars %d + %d cells, pulse %.4g s, specimen window %.4g s\n",
                  test.time_step(), test.courant_number(), test.incident_bar().cell_count(),
@@ -445,13 +452,44 @@ int run(const examples::Options& opt) {
       std::fprintf(stderr, "shpb: resumed from %s at DEM step %llu\n", checkpoint.string().c_str(),
                    static_cast<unsigned long long>(test.dem_steps()));
   }
+  // VTK frames (docs/measurements.md §4) at the platen strains of config.vtk, into DIR/vtk.
+  io::FrameSchedule vtk = config.contains("vtk") ? io::frame_schedule_from_json(config.at("vtk"), "config.vtk")
+                                                 : io::FrameSchedule{};
+  std::optional<io::VtkSeries> series;
+  const observe::SpecimenAxes axes = observe::specimen_axes(s.particles, sp.axis);
+  auto platen_strain = [&] {
+    return (test.incident_platen().axial_displacement() - test.transmitted_platen().axial_displacement()) /
+           test.specimen_length();
+  };
+  auto write_frame = [&] {
+    const auto& sim = test.specimen();
+    if (series->frames() > 0 && !(sim.time() > series->frame_times().back())) return;  // this instant is written
+    const io::VtkDisc bar_ends[] = {
+        {axes.centre + (test.incident_platen().axial_displacement() - axes.half_length) * axes.axis, axes.axis,
+         axes.radius, "incident_bar_end"},
+        {axes.centre + (test.transmitted_platen().axial_displacement() + axes.half_length) * axes.axis, -axes.axis,
+         axes.radius, "transmitted_bar_end"}};
+    series->write_frame(sim, sim.time(), s.fiber, bar_ends);
+  };
+  if (!vtk.empty()) {
+    series.emplace(out / "vtk", "shpb");
+    if (opt.resume) {  // keep the frames up to the checkpoint's instant, and their strains
+      series->resume(std::nextafter(test.specimen().time(), std::numeric_limits<double>::infinity()));
+      vtk.skip_to(platen_strain());
+    }
+  }
   shpb::ShpbRunOptions ro;
   ro.progress = !opt.quiet;
   ro.print_warnings = true;
   ro.checkpoint_path = checkpoint;
   ro.checkpoint_interval_s = opt.checkpoint_interval_s;
   const core::StopOnSignal stop_on_signal;  // SIGINT/SIGTERM: checkpoint at the next step, then exit
-  const shpb::SplitHopkinsonResult r = test.run(ro);
+  const shpb::SplitHopkinsonResult r = test.run(
+      [&](const Shpb&) {
+        if (series && vtk.due(platen_strain())) write_frame();
+      },
+      ro);
+  if (series && vtk.at_end()) write_frame();
   const shpb::ShpbEnergy energy = test.energy();
   const auto& samples = test.samples();
   const shpb::WaveAnalysis& w = r.waves;
@@ -576,6 +614,7 @@ int run(const examples::Options& opt) {
         {"specimen_dissipated", test.specimen().energy().dissipated()},
         {"specimen_broken_bonds", test.specimen().energy().broken},
         {"residual", energy.residual()}}},
+      {"specimen_end", lab::write_specimen_outputs(test.specimen(), test.history(), out)},
       {"resumed", opt.resume},
       {"wall_time_s", {{"specimen", source.seconds}, {"shpb", test.wall_seconds()}, {"total", wall_total}}},
       {"warnings", r.warnings},

@@ -362,8 +362,9 @@ def gather(c, runs, out):
         summary["mixes"][mix] = entry
     # The specimen at the end of each SHPB run (its specimen_history.csv, docs/measurements.md):
     # residual contact ratio, cracks and absorbed energy by interface (V14-V17 of docs/targets.md).
-    lines += ["", "| mix | rate | ε̇ [1/s] | residual contact ratio | cracks ITZ | cracks matrix | cracks fibre–matrix | absorbed total [J] | ITZ [J] | matrix [J] | fibre–matrix [J] | fibre [J] | kinetic at the end [J] |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    # With the derived columns (docs/measurements.md §5): the core's ratio and the fragments (V18).
+    lines += ["", "| mix | rate | ε̇ [1/s] | residual contact ratio | core | fragments | largest fragment [mass %] | cracks ITZ | cracks matrix | cracks fibre–matrix | absorbed total [J] | ITZ [J] | matrix [J] | fibre–matrix [J] | fibre [J] | kinetic at the end [J] |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for mix in mixes:
         for rn in rate_names:
             res = rows.get(mix, {"shpb": {}})["shpb"].get(rn)
@@ -373,7 +374,11 @@ def gather(c, runs, out):
             with open(hist, newline="") as f:
                 last = list(csv.DictReader(f))[-1]
             g = lambda k: float(last.get(k, "nan"))  # noqa: E731
+            se = res.get("specimen_end", {})
             end = {"residual_contact_ratio": res["specimen"]["residual_contact_ratio"],
+                   "residual_contact_ratio_core": se.get("residual_contact_ratio_core", float("nan")),
+                   "fragments": se.get("fragments", float("nan")),
+                   "largest_fragment_mass_fraction": se.get("largest_fragment_mass_fraction", float("nan")),
                    "cracks_itz": g("cracks_matrix-aggregate"), "cracks_matrix": g("cracks_matrix-matrix"),
                    "cracks_fiber_matrix": g("cracks_fiber-matrix"), "absorbed_total_j": g("absorbed_total_j"),
                    "absorbed_itz_j": g("absorbed_itz_j"), "absorbed_matrix_j": g("absorbed_matrix_j"),
@@ -381,6 +386,8 @@ def gather(c, runs, out):
                    "kinetic_j": g("kinetic_j")}
             summary["mixes"][mix]["shpb"][rn]["end"] = end
             lines.append(f"| {mix} | {rn} | {res['strain_rate_per_s']:.1f} | {end['residual_contact_ratio']:.3f} | "
+                         f"{end['residual_contact_ratio_core']:.3f} | {end['fragments']:.0f} | "
+                         f"{100 * end['largest_fragment_mass_fraction']:.1f} | "
                          f"{end['cracks_itz']:.0f} | {end['cracks_matrix']:.0f} | {end['cracks_fiber_matrix']:.0f} | "
                          f"{end['absorbed_total_j']:.4g} | {end['absorbed_itz_j']:.4g} | {end['absorbed_matrix_j']:.4g} | "
                          f"{end['absorbed_fiber_matrix_j']:.4g} | {end['absorbed_fiber_j']:.4g} | {end['kinetic_j']:.3g} |")

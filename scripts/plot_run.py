@@ -16,7 +16,15 @@ DIR/history.csv (shpb: the three-wave stress and strain). Writes into FIGDIR (de
                              fibre, other (docs/study.md §8)
     energy_crack_stress.png  stress, cracks and strain energy on one axis, each over its
                              maximum (the study's Fig. 29)
-    residual_contacts.png    contacts at the end over contacts at the start, by group and in all
+    residual_contacts.png    contacts at the end over contacts at the start, by group, in all and
+                             in the central core
+    fiber_stress.png         axial stress of the fibre bonds at the end (DIR/fiber_bonds.csv) by
+                             fibre class (along / across the load, edge / centre), and the mean
+                             stress of fibres along and across the load through the test (Fig. 26)
+    fragments.png            fragment masses at the end (DIR/fragments.csv) and the fragment count
+                             through the test
+    damage_section.png       the damage map of the middle section (DIR/damage_section.csv; the
+                             study's Figs 17, 21)
 
 Prints the names it wrote. Needs Debian's python3-matplotlib (run with /usr/bin/python3).
 """
@@ -31,7 +39,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 FIGURES = ["stress_strain.png", "cracks.png", "energy_kinds.png", "energy_phases.png",
-           "energy_crack_stress.png", "residual_contacts.png"]
+           "energy_crack_stress.png", "residual_contacts.png", "fiber_stress.png", "fragments.png",
+           "damage_section.png"]
 INTERFACES = [("matrix-aggregate", "ITZ"), ("matrix-matrix", "matrix"), ("fiber-matrix", "fibre-matrix"),
               ("fiber-fiber", "fibre"), ("fiber-aggregate", "fibre-aggregate"),
               ("aggregate-aggregate", "aggregate-aggregate")]
@@ -51,7 +60,8 @@ def label_of(group):
 
 
 def groups_in(history):
-    return [c[len("bonds_"):] for c in history if c.startswith("bonds_")]
+    # Contact groups have bonds_, contacts_ and cracks_ columns (bonds_core is the core's count).
+    return [c[len("bonds_"):] for c in history if c.startswith("bonds_") and "cracks_" + c[len("bonds_"):] in history]
 
 
 def main():
@@ -162,6 +172,9 @@ def main():
 
     fig, ax = plt.subplots(figsize=(6, 4))
     names, ratios = ["all"], [h["contacts"][-1] / h["contacts"][0] if h["contacts"][0] > 0 else 0.0]
+    if "contacts_core" in h and h["contacts_core"][0] > 0:
+        names.append("core")
+        ratios.append(h["contacts_core"][-1] / h["contacts_core"][0])
     for g in groups:
         if h["contacts_" + g][0] > 0:
             names.append(label_of(g))
@@ -172,6 +185,84 @@ def main():
     ax.set_title("residual contact ratio")
     ax.tick_params(axis="x", labelrotation=30)
     save(fig, "residual_contacts.png")
+
+    def read_rows(name):
+        path = os.path.join(args.dir, name)
+        if not os.path.exists(path):
+            return None
+        with open(path, newline="") as f:
+            return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+    def empty(ax, text):
+        ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes)
+        ax.set_axis_off()
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    bonds = read_rows("fiber_bonds.csv")
+    if bonds:
+        classes = [("along, edge", 1, 1), ("along, centre", 1, 0), ("across, edge", 0, 1), ("across, centre", 0, 0)]
+        data, labels = [], []
+        for name, along, edge in classes:
+            v = [b["axial_stress_pa"] / 1e6 for b in bonds if b["along"] == along and b["edge"] == edge]
+            if v:
+                data.append(v)
+                labels.append(f"{name} ({len(v)})")
+        ax.hist(data, bins=30, label=labels, histtype="step")
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_xlabel("fibre axial stress at the end [MPa] (tension +)")
+        ax.set_ylabel("fibre bonds")
+        ax.legend(fontsize=8)
+        ax.set_title("fibre stress by class")
+    else:
+        empty(ax, "no fibre bonds")
+    if "fiber_stress_along_mean_pa" in h:
+        bx.plot(x, [v / 1e6 for v in h["fiber_stress_along_mean_pa"]], label="along the load")
+        bx.plot(x, [v / 1e6 for v in h["fiber_stress_across_mean_pa"]], label="across the load")
+        bx.axhline(0.0, color="k", lw=0.8)
+        bx.set_xlabel(xlabel)
+        bx.set_ylabel("mean fibre axial stress [MPa]")
+        bx.grid(alpha=0.3)
+        bx.legend(fontsize=8)
+    else:
+        empty(bx, "no fibres")
+    save(fig, "fiber_stress.png")
+
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4))
+    frags = read_rows("fragments.csv")
+    if frags:
+        ax.loglog([f["rank"] + 1 for f in frags], [f["mass_fraction"] for f in frags], "o", ms=3)
+        ax.set_xlabel("fragment rank (largest first)")
+        ax.set_ylabel("mass fraction [-]")
+        ax.set_title(f"{len(frags)} fragments at the end")
+        ax.grid(alpha=0.3, which="both")
+    else:
+        empty(ax, "no fragments.csv")
+    if "fragments" in h:
+        bx.plot(x, h["fragments"], label="fragments")
+        bx.plot(x, h["fragments_single_body"], label="single bodies")
+        bx.set_xlabel(xlabel)
+        bx.set_ylabel("count")
+        bx.grid(alpha=0.3)
+        bx.legend(fontsize=8)
+    else:
+        empty(bx, "no fragment column")
+    save(fig, "fragments.png")
+
+    fig, ax = plt.subplots(figsize=(5, 4.3))
+    cells = read_rows("damage_section.csv")
+    if cells:
+        n = int(round(len(cells) ** 0.5))
+        grid = [[cells[r * n + c]["damage"] for c in range(n)] for r in range(n)]
+        half = abs(cells[0]["x_m"]) + 0.5 * abs(cells[1]["x_m"] - cells[0]["x_m"])
+        im = ax.imshow(grid, origin="lower", extent=[-1e3 * half, 1e3 * half, -1e3 * half, 1e3 * half],
+                       vmin=0.0, vmax=1.0, cmap="magma_r")
+        fig.colorbar(im, ax=ax, label="broken / all bonds [-]")
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        ax.set_title("damage of the middle section")
+    else:
+        empty(ax, "no damage_section.csv")
+    save(fig, "damage_section.png")
 
     for name in written:
         print(os.path.join(out, name))

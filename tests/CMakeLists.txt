@@ -24,6 +24,18 @@ foreach(folder unit physics property validation)
   endforeach()
 endforeach()
 
+# The VTK series (io/vtk_series.hpp, docs/measurements.md §4) read back by VTK itself: one case of
+# the unit test writes a small series and its expected.json into the fixture folder, then
+# Debian's /usr/bin/python3 with python3-vtk9 reads every file the .pvd lists.
+set(vtk_series_work ${CMAKE_CURRENT_BINARY_DIR}/vtk_series_work)
+add_test(NAME vtk_series/write_for_python
+  COMMAND unit_test_vtk_series "--test-case=*the series the Python check reads")
+set_tests_properties(vtk_series/write_for_python PROPERTIES LABELS unit FIXTURES_SETUP vtk_series
+                     ENVIRONMENT SFRCDEM_VTK_SERIES_DIR=${vtk_series_work})
+add_test(NAME vtk_series/python_vtk_reads_every_file
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/vtk_read_back.py ${vtk_series_work})
+set_tests_properties(vtk_series/python_vtk_reads_every_file PROPERTIES LABELS unit FIXTURES_REQUIRED vtk_series)
+
 # A downstream project that uses the installed package with find_package(sfrcdem CONFIG).
 add_test(NAME cmake_consumer
   COMMAND ${CMAKE_COMMAND}
@@ -134,7 +146,8 @@ if(SFRCDEM_BUILD_EXAMPLES)
   add_test(NAME examples/compression/sigterm_then_resume_is_the_uninterrupted_run
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/examples/signal_resume.sh $<TARGET_FILE:compression>
             ${CMAKE_CURRENT_SOURCE_DIR}/examples/compression_tiny.json ${example_work}/compression_signal
-            ucs_pa strain_at_peak youngs_modulus_pa poisson_ratio steps cracks_at_end)
+            ucs_pa strain_at_peak youngs_modulus_pa poisson_ratio steps cracks_at_end
+            specimen_end.fragments specimen_end.residual_contact_ratio_core)
   set_tests_properties(examples/compression/sigterm_then_resume_is_the_uninterrupted_run PROPERTIES LABELS examples)
   # shpb_records on the noisy record that ships in examples/records (docs/shpb_records.md §7):
   # within 0.5 % (peak) and 1 % (plateau rate) of the same record without noise, offsets or

@@ -5,7 +5,8 @@
 set -euo pipefail
 script=$1 out=$2
 shift 2
-figures=(stress_strain.png cracks.png energy_kinds.png energy_phases.png energy_crack_stress.png residual_contacts.png)
+figures=(stress_strain.png cracks.png energy_kinds.png energy_phases.png energy_crack_stress.png residual_contacts.png fiber_stress.png
+         fragments.png damage_section.png)
 for run in "$@"; do
   dest="$out/$(basename "$run")"
   rm -rf "$dest"

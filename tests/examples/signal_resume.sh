@@ -24,6 +24,11 @@ grep -q "checkpoint written to $work/cut/checkpoint.bin" "$work/cut.err" || { ec
 [ ! -e "$work/cut/results.json" ] || { echo "an interrupted run wrote results.json"; exit 1; }
 "$exe" "$config" --out "$work/cut" --quiet --resume
 [ ! -e "$work/cut/checkpoint.bin" ] || { echo "the finished run left its checkpoint"; exit 1; }
+# VTK frames (config.vtk): the resumed run's series is the uninterrupted one's, file for file.
+if [ -d "$work/whole/vtk" ]; then
+  diff -r "$work/whole/vtk" "$work/cut/vtk" > /dev/null || { echo "the resumed run's VTK series differs"; exit 1; }
+  echo "VTK series equal: $(ls "$work/whole/vtk" | wc -l) files"
+fi
 /usr/bin/python3 - "$work/whole/results.json" "$work/cut/results.json" "$@" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])

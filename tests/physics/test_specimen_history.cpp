@@ -24,6 +24,7 @@
 #include "sfrcdem/observe/specimen_history.hpp"
 #include "sfrcdem/specimen/builder.hpp"
 #include "support/approx.hpp"
+#include "support/specimens.hpp"
 #include "support/shpb_scenes.hpp"
 
 using namespace sfrcdem;
@@ -31,20 +32,8 @@ using sfrcdem::testing::approx;
 
 namespace {
 
-// Cylinder Ø16 × 24 mm with 25 % of 3–5 mm aggregates and 2 % of 10-ball fibres.
-const specimen::Specimen& four_phase() {
-  static const specimen::Specimen s = specimen::build_specimen(specimen::spec_from_json(io::Json::parse(R"({
-    "seed": 11,
-    "domain": {"shape": "cylinder", "diameter": 0.016, "height": 0.024},
-    "aggregate": {"volume_fraction": 0.25, "sieve_curve": [[0.003, 0], [0.005, 100]]},
-    "fiber": {"volume_fraction": 0.02, "balls_per_fiber": 10, "ball_radius": 0.0004, "placement": "after_aggregates"},
-    "matrix": {"target_porosity": 0.49}
-  })")));
-  return s;
-}
-
-const std::vector<std::string> kGroups = {"matrix-matrix", "matrix-aggregate", "fiber-matrix", "fiber-fiber",
-                                          "fiber-aggregate", "aggregate-aggregate"};
+const specimen::Specimen& four_phase() { return sfrcdem::testing::four_phase_specimen(); }
+const std::vector<std::string>& kGroups = sfrcdem::testing::kSfrcGroupNames;
 
 /// The checks every row must pass; returns how many rows failed one (0 expected).
 std::size_t check_rows(const observe::SpecimenHistory& h, const std::vector<std::string>& groups) {

@@ -54,6 +54,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -306,6 +307,9 @@ struct CompressionRunOptions {
   std::filesystem::path checkpoint_path;
   double checkpoint_interval_s = 600.0;      ///< wall seconds between checkpoints (> 0)
   std::uint64_t checkpoint_every_steps = 0;  ///< also every this many steps (0 = not by steps)
+  /// Called after every sample of the loading (e.g. VTK frames at chosen strains; the test's
+  /// simulation() is the state of that sample). Not called for the first sample, at the end of seating.
+  std::function<void(const CompressionSample&)> on_sample;
 };
 
 /// The test: construct with a specimen, a group table and parameters; run() once.
@@ -323,6 +327,7 @@ class UniaxialCompression {
     h0_ = z_top_ - z_bottom_;
     area_ = nominal_area(domain_);
     speed_ = params_.axial_strain_rate > 0 ? params_.axial_strain_rate * h0_ : params_.platen_speed;
+    run_.result.history.set_probe(specimen::specimen_probe(s, Vec3::UnitZ()));
   }
 
   Sim& simulation() { return sim_; }
@@ -331,6 +336,11 @@ class UniaxialCompression {
   double initial_gap() const { return h0_; }
   double area() const { return area_; }
   double platen_speed() const { return speed_; }
+  /// (H0 − gap)/H0 of the platens now, H0 their gap when the loading started [-].
+  double axial_strain() const {
+    const double gap = sim_.template boundary<1>().shape().point.z() - sim_.template boundary<0>().shape().point.z();
+    return (h0_ - gap) / h0_;
+  }
 
   /// Runs the test (seating, then loading to the stop criterion). With opt.checkpoint_path it
   /// writes a checkpoint there every checkpoint_interval_s of wall time (and every
@@ -422,6 +432,7 @@ class UniaxialCompression {
         if (loading % static_cast<std::uint64_t>(params_.record_interval) == 0 || at_end) {
           record_sample(r);
           const CompressionSample& s = r.samples.back();
+          if (opt.on_sample) opt.on_sample(s);
           if (s.axial_stress > run_.peak) {
             run_.peak = s.axial_stress;
             r.peak_index = r.samples.size() - 1;
@@ -552,6 +563,7 @@ class UniaxialCompression {
     for (const core::GroupEntry& g : sim_.groups().groups()) r.group_names.push_back(g.name);
     r.area = area_, r.platen_speed = speed_, r.particles = sim_.particles().size();
     r.lateral_gauge_particles = gauge_.size();
+    s.result.history.share_probe(run_.result.history);
     run_ = std::move(s);
     last_checkpoint_step_ = static_cast<std::int64_t>(run_.step);
   }
@@ -631,11 +643,6 @@ class UniaxialCompression {
       sim_.template boundary<0>().set_velocity(Vec3(0, 0, 0.5 * v));
       sim_.template boundary<1>().set_velocity(Vec3(0, 0, -0.5 * v));
     }
-  }
-
-  double axial_strain() const {
-    const double gap = sim_.template boundary<1>().shape().point.z() - sim_.template boundary<0>().shape().point.z();
-    return (h0_ - gap) / h0_;
   }
 
   /// A sample of the curves and the same instant's row of the specimen history.

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <sstream>
 #include <string>
@@ -17,8 +18,11 @@
 #include "sfrcdem/contact/bond_geometry.hpp"
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/io/binary.hpp"
+#include "sfrcdem/observe/contact_census.hpp"
 #include "sfrcdem/observe/crack_log.hpp"
 #include "sfrcdem/observe/energy_ledger.hpp"
+#include "sfrcdem/observe/fiber_stress.hpp"
+#include "sfrcdem/observe/fragments.hpp"
 
 namespace sfrcdem::observe {
 
@@ -73,8 +77,19 @@ inline AbsorbedEnergy absorbed_energy(const EnergyReport& e, const std::vector<G
   return a;
 }
 
+/// What the derived columns of a history are read against (docs/measurements.md §5): the
+/// specimen's axes and its fibres, fixed before the test. A test sets it from the specimen in
+/// its constructor, so a resumed run reads the same frame.
+struct SpecimenProbe {
+  SpecimenAxes axes;
+  FiberClasses fibers;
+  CoreShape core;
+};
+
 template <class Sim>
 void specimen_columns(const Sim& sim, std::vector<std::pair<std::string, double>>& row);
+template <class Sim>
+void probe_columns(const Sim& sim, const SpecimenProbe& probe, std::vector<std::pair<std::string, double>>& row);
 
 /// Rows of named columns, recorded during a test; saved in its checkpoint so a resumed run
 /// writes the same file.
@@ -89,14 +104,25 @@ class SpecimenHistory {
     row.emplace_back("time_s", time_s);
     row.insert(row.end(), leading.begin(), leading.end());
     specimen_columns(sim, row);
+    if (probe_) probe_columns(sim, *probe_, row);
     if (names_.empty()) {
       for (const auto& [name, value] : row) names_.push_back(name);
     } else if (row.size() != names_.size()) {
       throw SimulationError("specimen history: a row of " + std::to_string(row.size()) + " columns after rows of " +
-                            std::to_string(names_.size()));
+                            std::to_string(names_.size()) +
+                            " (a checkpoint written by an sfrcdem whose history had other columns?)");
     }
     for (const auto& [name, value] : row) data_.push_back(value);
   }
+
+  /// Adds the derived columns (probe_columns) to every row; set before the first row.
+  void set_probe(SpecimenProbe probe) {
+    if (!names_.empty()) throw SimulationError("specimen history: the probe is set before the first row");
+    probe_ = std::make_shared<const SpecimenProbe>(std::move(probe));
+  }
+  const SpecimenProbe* probe() const { return probe_.get(); }
+  /// Takes the probe of `other` (a test that reads its history back from a checkpoint).
+  void share_probe(const SpecimenHistory& other) { probe_ = other.probe_; }
 
   const std::vector<std::string>& names() const { return names_; }
   std::size_t rows() const { return names_.empty() ? 0 : data_.size() / names_.size(); }
@@ -150,6 +176,7 @@ class SpecimenHistory {
   static constexpr std::string_view kSection = "specimen-history-1";
   std::vector<std::string> names_;
   std::vector<double> data_;  // row-major
+  std::shared_ptr<const SpecimenProbe> probe_;  // not saved: the test sets it again from its specimen
 };
 
 /// The specimen's columns of a history row, appended to `row`:
@@ -208,6 +235,33 @@ void specimen_columns(const Sim& sim, std::vector<std::pair<std::string, double>
   row.emplace_back("absorbed_fiber_matrix_j", a.fiber_matrix);
   row.emplace_back("absorbed_fiber_j", a.fiber);
   row.emplace_back("absorbed_other_j", a.other);
+}
+
+/// The derived columns, appended after the specimen's: contacts_core and bonds_core (the central
+/// core, contact_census.hpp), fragments, fragments_single_body and
+/// largest_fragment_mass_fraction (fragments.hpp); with fibres, fiber_bonds and the mean axial
+/// stress of the fibre bonds [Pa, tension positive] in all, along and across the load axis, at
+/// the edge and in the centre, and the extreme ones (fiber_stress.hpp). Empty classes read 0.
+template <class Sim>
+void probe_columns(const Sim& sim, const SpecimenProbe& probe, std::vector<std::pair<std::string, double>>& row) {
+  const ContactCensus n = contact_census(sim, probe.axes, probe.core);
+  row.emplace_back("contacts_core", static_cast<double>(n.core_contacts));
+  row.emplace_back("bonds_core", static_cast<double>(n.core_bonds));
+  const FragmentCensus f = fragments(sim);
+  row.emplace_back("fragments", static_cast<double>(f.count()));
+  row.emplace_back("fragments_single_body", static_cast<double>(f.count_up_to(1)));
+  row.emplace_back("largest_fragment_mass_fraction", f.largest_mass_fraction());
+  if (probe.fibers.fibers() == 0) return;
+  const std::vector<FiberBondStress> bonds = fiber_bond_stresses(sim, probe.fibers);
+  const FiberStressSummary s = summarize(bonds);
+  row.emplace_back("fiber_bonds", static_cast<double>(s.all.count));
+  row.emplace_back("fiber_stress_mean_pa", s.all.mean);
+  row.emplace_back("fiber_stress_along_mean_pa", s.along.mean);
+  row.emplace_back("fiber_stress_across_mean_pa", s.across.mean);
+  row.emplace_back("fiber_stress_edge_mean_abs_pa", s.edge.mean_abs);
+  row.emplace_back("fiber_stress_centre_mean_abs_pa", s.centre.mean_abs);
+  row.emplace_back("fiber_stress_min_pa", s.all.min);
+  row.emplace_back("fiber_stress_max_pa", s.all.max);
 }
 
 }  // namespace sfrcdem::observe

@@ -313,6 +313,9 @@ class SplitHopkinsonBar {
   const std::vector<SpecimenSample>& samples() const { return samples_; }
   /// The specimen every history_stride DEM steps and at the end of the coupled phase.
   const observe::SpecimenHistory& history() const { return history_; }
+  /// Adds the derived columns (core contacts, fragments, fibre stress) to the history; call
+  /// before run() and before load_checkpoint (observe::SpecimenProbe).
+  void set_specimen_probe(observe::SpecimenProbe probe) { history_.set_probe(std::move(probe)); }
 
   /// Runs the three phases (header comment); observer(*this) after every DEM step. After
   /// load_checkpoint it continues from the saved step, to the same result bit for bit.

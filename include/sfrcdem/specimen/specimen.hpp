@@ -23,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "sfrcdem/observe/specimen_history.hpp"
 #include "sfrcdem/contact/linear.hpp"
 #include "sfrcdem/contact/linear_parallel_bond.hpp"
 #include "sfrcdem/contact/soft_bond.hpp"
@@ -115,6 +116,15 @@ struct Specimen {
     return (particles.position(f.first + f.count - 1) - particles.position(f.first)).normalized();
   }
 };
+
+/// The frame the derived measurements of a test on `s` are read in (observe/specimen_history.hpp):
+/// its axes for a load along `axis`, and its fibres classed along/across and edge/centre.
+inline observe::SpecimenProbe specimen_probe(const Specimen& s, const Vec3& axis = Vec3::UnitZ()) {
+  observe::SpecimenProbe probe;
+  probe.axes = observe::specimen_axes(s.particles, axis);
+  if (!s.fibers.empty()) probe.fibers = observe::classify_fibers(s.particles, s.fiber, probe.axes);
+  return probe;
+}
 
 /// World polyhedra of the aggregates (templates regenerated from the spec's seed).
 inline std::vector<Polyhedron> aggregate_polyhedra(const Specimen& s) {
