@@ -24,6 +24,13 @@ foreach(folder unit physics property validation)
   endforeach()
 endforeach()
 
+# The umbrella header reaches every public header (the compiler's own dependency list).
+get_target_property(sfrcdem_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+add_test(NAME umbrella_header/reaches_every_public_header
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/examples/umbrella_header.py ${CMAKE_CXX_COMPILER}
+          ${PROJECT_SOURCE_DIR}/include ${SFRCDEM_GENERATED_INCLUDE} ${sfrcdem_eigen_include})
+set_tests_properties(umbrella_header/reaches_every_public_header PROPERTIES LABELS unit)
+
 # The VTK series (io/vtk_series.hpp, docs/measurements.md §4) read back by VTK itself: one case of
 # the unit test writes a small series and its expected.json into the fixture folder, then
 # Debian's /usr/bin/python3 with python3-vtk9 reads every file the .pvd lists.

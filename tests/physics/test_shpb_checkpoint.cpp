@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include <sfrcdem/io/checkpoint.hpp>
-#include <sfrcdem/sfrcdem.hpp>
+#include <sfrcdem/engine.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 
 #include "support/shpb_scenes.hpp"

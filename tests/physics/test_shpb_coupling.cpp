@@ -10,7 +10,7 @@
 #include <vector>
 
 #include <sfrcdem/boundary/bar_interface.hpp>
-#include <sfrcdem/sfrcdem.hpp>
+#include <sfrcdem/engine.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 
 #include "support/approx.hpp"

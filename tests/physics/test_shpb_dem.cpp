@@ -10,7 +10,7 @@
 #include <numbers>
 #include <type_traits>
 
-#include <sfrcdem/sfrcdem.hpp>
+#include <sfrcdem/engine.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 
 #include "support/approx.hpp"

@@ -8,7 +8,7 @@
 #include <limits>
 #include <string>
 
-#include <sfrcdem/sfrcdem.hpp>
+#include <sfrcdem/engine.hpp>
 
 #include "support/scenes.hpp"
 #include "support/shpb_scenes.hpp"

@@ -1,6 +1,6 @@
 #pragma once
 // Small scenes shared by the physics tests.
-#include <sfrcdem/sfrcdem.hpp>
+#include <sfrcdem/engine.hpp>
 
 namespace sfrcdem::testing {
 

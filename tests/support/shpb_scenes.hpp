@@ -4,7 +4,7 @@
 #include <cmath>
 #include <utility>
 
-#include <sfrcdem/sfrcdem.hpp>
+#include <sfrcdem/engine.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 
 #include "support/scenes.hpp"
