@@ -70,143 +70,12 @@
 #include "sfrcdem/shpb/dif.hpp"
 #include "sfrcdem/shpb/layout.hpp"
 #include "sfrcdem/shpb/pulse.hpp"
+#include "sfrcdem/shpb/shpb_params.hpp"
+#include "sfrcdem/shpb/shpb_result.hpp"
 #include "sfrcdem/shpb/striker.hpp"
 #include "sfrcdem/shpb/wave_analysis.hpp"
 
 namespace sfrcdem::shpb {
-
-enum class SourceKind { pulse, elastic_striker, rigid_striker };
-
-/// A flat (or, with an area profile, shaped) elastic striker bar hitting the incident bar.
-struct ElasticStrikerParams {
-  BarParams bar;                 ///< the striker; its cell_size is set from the time step
-  double impact_velocity = 0.0;  ///< V [m/s] along +x
-  double gap = 0.0;              ///< initial gap to the incident bar [m]
-  Bar::AreaProfile area = {};    ///< A(x) from the striker's rear [m²]; empty = uniform
-};
-
-/// What launches the incident wave (docs/shpb.md §4).
-struct IncidentSource {
-  SourceKind kind = SourceKind::pulse;
-  StrainPulse pulse = HalfSinePulse{};  ///< kind = pulse: ε(t) prescribed at the impact end
-  ElasticStrikerParams striker;         ///< kind = elastic_striker
-  RigidStrikerParams rigid_striker;     ///< kind = rigid_striker
-};
-
-struct SplitHopkinsonBarParams {
-  BarParams incident_bar;                   ///< E, ρ, diameter, length; cell_size is set from the time step
-  BarParams transmitted_bar;                ///< likewise
-  double incident_gauge_position = -1.0;    ///< a [m] from the impact end; < 0 = mid-bar (the study's)
-  double transmitted_gauge_position = -1.0; ///< x_T [m] from the specimen face; < 0 = mid-bar
-  bool quiet_transmitted_end = true;        ///< non-reflecting far end (the study's); false = free
-  IncidentSource source;
-  Vec3 axis = Vec3::UnitX();                ///< bar line (+x) in particle coordinates
-  double specimen_area = 0.0;               ///< A_s [m²] for stresses (nominal section)
-  double specimen_length = 0.0;             ///< L_s [m] for strains; 0 = distance between the platens
-  double time_step = 0.0;                   ///< common Δt [s]; 0 = time_step_safety × specimen critical step
-  double time_step_safety = 0.5;            ///< [-], used when time_step is 0
-  double specimen_duration = 0.0;           ///< DEM window from the front's arrival [s]; 0 = auto (header)
-  double static_strength = 0.0;             ///< f_cs [Pa] for the DIF; 0 = no DIF
-  double platen_stiffness_margin = 2.0;     ///< bar end cells sized for this × the face-contact estimate [-]
-  int record_stride = 1;                    ///< platen/crack record every this many DEM steps
-  int history_stride = 50;                  ///< specimen history row (observe/specimen_history.hpp) every this many DEM steps
-
-  void validate(std::string_view context = "") const {
-    const std::string c(context);
-    auto bar_ok = [&](BarParams b, const std::string& name) {
-      b.cell_size = b.length;  // set from the time step later; keep validate() about the rest
-      b.validate(c + name + ".");
-      require_positive(c + name + ".diameter", b.diameter);
-    };
-    bar_ok(incident_bar, "incident_bar");
-    bar_ok(transmitted_bar, "transmitted_bar");
-    require(std::isfinite(incident_gauge_position) && incident_gauge_position <= incident_bar.length,
-            c + "incident_gauge_position", "<= incident_bar.length (or < 0 for mid-bar)", incident_gauge_position);
-    require(std::isfinite(transmitted_gauge_position) && transmitted_gauge_position <= transmitted_bar.length,
-            c + "transmitted_gauge_position", "<= transmitted_bar.length (or < 0 for mid-bar)",
-            transmitted_gauge_position);
-    for (int k = 0; k < 3; ++k) require_finite(c + "axis", axis[k]);
-    require(axis.norm() > 0, c + "axis", "a non-zero vector", axis.norm());
-    require_positive(c + "specimen_area", specimen_area);
-    require_non_negative(c + "specimen_length", specimen_length);
-    require_non_negative(c + "time_step", time_step);
-    require(time_step_safety > 0 && time_step_safety <= 1, c + "time_step_safety", "in (0, 1]", time_step_safety);
-    require_non_negative(c + "specimen_duration", specimen_duration);
-    require_non_negative(c + "static_strength", static_strength);
-    require(platen_stiffness_margin >= 1 && std::isfinite(platen_stiffness_margin), c + "platen_stiffness_margin",
-            ">= 1", platen_stiffness_margin);
-    require(record_stride >= 1, c + "record_stride", ">= 1", record_stride);
-    require(history_stride >= 1, c + "history_stride", ">= 1", history_stride);
-    switch (source.kind) {
-      case SourceKind::pulse: validate_pulse(source.pulse, c + "source.pulse."); break;
-      case SourceKind::elastic_striker: {
-        BarParams s = source.striker.bar;
-        s.cell_size = s.length;
-        s.validate(c + "source.striker.");
-        if (!source.striker.area) require_positive(c + "source.striker.diameter", s.diameter);
-        require_finite(c + "source.striker.impact_velocity", source.striker.impact_velocity);
-        require_non_negative(c + "source.striker.gap", source.striker.gap);
-        break;
-      }
-      case SourceKind::rigid_striker: source.rigid_striker.validate(c + "source.rigid_striker."); break;
-    }
-  }
-};
-
-/// One record of the specimen, per record_stride DEM steps.
-struct SpecimenSample {
-  double time = 0.0;                   ///< bar clock [s]
-  double force_incident = 0.0;         ///< F1, incident platen on the specimen [N], compressive positive
-  double force_transmitted = 0.0;      ///< F2 [N], compressive positive
-  double velocity_incident = 0.0;      ///< incident platen along +x [m/s]
-  double velocity_transmitted = 0.0;   ///< transmitted platen along +x [m/s]
-  double displacement_incident = 0.0;  ///< [m] along +x
-  double displacement_transmitted = 0.0;
-  std::size_t cracks = 0;              ///< bonds broken so far
-  std::size_t bonds = 0;               ///< intact bonds
-  std::size_t contacts = 0;            ///< particle–particle contacts
-};
-
-/// Energy of bars + specimen against what the source put in [J] (header comment).
-struct ShpbEnergy {
-  double input = 0.0;             ///< bar-line energy at t = 0 (strikers) + work of a prescribed source
-  double bars = 0.0;              ///< bars + striker (+ contact springs) now
-  double quiet_end = 0.0;         ///< absorbed by the quiet far end
-  double interface_loss = 0.0;    ///< striker–bar collision of the end nodes (BarSystem)
-  double specimen = 0.0;          ///< DEM kinetic + strain + dissipated
-  double specimen_initial = 0.0;  ///< DEM kinetic + strain at its start
-  double specimen_residual = 0.0; ///< the DEM ledger's own residual
-  double platen_work = 0.0;       ///< work of the platens on the specimen (DEM ledger)
-  double bar_platen_work = 0.0;   ///< work done on the bars through the platen ends
-  double pending = 0.0;           ///< ½FΔu the bars book on their next step (counted with the bars)
-  /// input + specimen_initial − (bars + pending + quiet_end + interface_loss + specimen): by the
-  /// platen identity (bar_interface.hpp) this is minus the DEM ledger's own residual.
-  double residual() const {
-    return input + specimen_initial - (bars + pending + quiet_end + interface_loss + specimen);
-  }
-};
-
-struct SplitHopkinsonResult {
-  WaveAnalysis waves;        ///< three-/two-wave analysis of the gauges (the lab's method)
-  PlatenAnalysis platens;    ///< the same quantities from the platens directly
-  double strain_rate = std::numeric_limits<double>::quiet_NaN();  ///< plateau rate, three-wave [s⁻¹]
-  double static_strength = 0.0;                                   ///< f_cs [Pa]
-  double dif = std::numeric_limits<double>::quiet_NaN();          ///< three-wave σ_peak/f_cs [-]
-  double dif_ceb_fip_1990 = std::numeric_limits<double>::quiet_NaN();
-  double dif_fib_mc2010 = std::numeric_limits<double>::quiet_NaN();
-  double dif_tedesco_ross_1998 = std::numeric_limits<double>::quiet_NaN();
-  std::vector<std::string> warnings;
-};
-
-struct ShpbRunOptions {
-  bool progress = false;          ///< progress lines on stderr
-  double progress_interval_s = 2.0;
-  bool print_warnings = true;     ///< pulse-overlap and set-up warnings on stderr before the run
-  /// Checkpoints (save_checkpoint) to this file while running, written atomically; empty = none.
-  std::filesystem::path checkpoint_path;
-  double checkpoint_interval_s = 600.0;   ///< wall seconds between checkpoints (> 0)
-  std::uint64_t checkpoint_every_dem_steps = 0;  ///< also every this many DEM steps (0 = not by steps)
-};
 
 namespace shpb_detail {
 template <class T>
@@ -570,7 +439,7 @@ class SplitHopkinsonBar {
   }
 
   void choose_time_step() {
-    const TimeStepEstimate est = sim_.critical_time_step();
+    const auto est = sim_.critical_time_step();
     if (params_.time_step > 0) {
       dt_ = params_.time_step;
       sim_.check_time_step(dt_);
