@@ -170,13 +170,8 @@ TEST_CASE("fibre stress: a bond pulled apart carries the tension its ball feels,
 
 TEST_CASE("compression: fibres along the load are compressed, across it stretched; sections hold every bond once") {
   const specimen::Specimen& s = four_phase();
-  const specimen::SpecimenGroups weak = lab::scale_group_strengths(io::calibrated_group_table(), kGroups, 0.4);
-  lab::UniaxialCompressionParams p;
-  p.platen_speed = 0.6;
-  p.max_axial_strain = 0.006;
-  p.post_peak_stress_fraction = 0.7;
-  p.record_interval = 50;
-  p.relax_steps = 500;
+  const specimen::SpecimenGroups weak = sfrcdem::testing::weak_calibrated_groups();
+  const lab::UniaxialCompressionParams p = sfrcdem::testing::short_compression_params();
   lab::UniaxialCompression test(s, weak, p);
 
   // The classes agree with the specimen's own fibre directions.

@@ -77,14 +77,8 @@ TEST_CASE("compression history: phases partition the absorbed energy, cracks are
   const specimen::Specimen& s = four_phase();
   REQUIRE(s.fibers.size() > 0);
   REQUIRE(s.aggregates.size() > 0);
-  // The calibrated table at 40 % of its strengths, so every interface cracks within a short run.
-  const specimen::SpecimenGroups weak = lab::scale_group_strengths(io::calibrated_group_table(), kGroups, 0.4);
-  lab::UniaxialCompressionParams p;
-  p.platen_speed = 0.6;
-  p.max_axial_strain = 0.006;
-  p.post_peak_stress_fraction = 0.7;
-  p.record_interval = 50;
-  p.relax_steps = 500;
+  const specimen::SpecimenGroups weak = sfrcdem::testing::weak_calibrated_groups();
+  const lab::UniaxialCompressionParams p = sfrcdem::testing::short_compression_params();
   const lab::UniaxialCompressionResult r = lab::uniaxial_compression(s, weak, p);
   const observe::SpecimenHistory& h = r.history;
   MESSAGE("rows ", h.rows(), ", UCS ", r.ucs / 1e6, " MPa, stop ", r.stop_reason);

@@ -3,7 +3,10 @@
 #include <string>
 #include <vector>
 
+#include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/io/json_params.hpp"
+#include "sfrcdem/lab/calibration.hpp"
+#include "sfrcdem/lab/uniaxial_compression_params.hpp"
 #include "sfrcdem/specimen/builder.hpp"
 
 namespace sfrcdem::testing {
@@ -24,5 +27,21 @@ inline const specimen::Specimen& four_phase_specimen() {
 /// The contact groups of the SFRC model's three phases.
 inline const std::vector<std::string> kSfrcGroupNames = {"matrix-matrix",   "matrix-aggregate", "fiber-matrix",
                                                          "fiber-fiber",     "fiber-aggregate",  "aggregate-aggregate"};
+
+/// The calibrated table at 40 % of its strengths, so every interface cracks within a short run.
+inline specimen::SpecimenGroups weak_calibrated_groups() {
+  return lab::scale_group_strengths(io::calibrated_group_table(), kSfrcGroupNames, 0.4);
+}
+
+/// A short compression of the four-phase specimen to 70 % of its peak after it (at most 0.6 %).
+inline lab::UniaxialCompressionParams short_compression_params() {
+  lab::UniaxialCompressionParams p;
+  p.platen_speed = 0.6;
+  p.max_axial_strain = 0.006;
+  p.post_peak_stress_fraction = 0.7;
+  p.record_interval = 50;
+  p.relax_steps = 500;
+  return p;
+}
 
 }  // namespace sfrcdem::testing
