@@ -2,7 +2,8 @@
 // steel fibres, ITZ bonds) by the study's seven steps, and store it for the lab tests.
 //
 //   build_specimen [config.json] [--out DIR] [--threads N] [--quiet] [--print-default-config]
-// The config is a specimen spec (include/sfrcdem/specimen/specimen_spec.hpp, docs/specimen.md);
+// The config is a specimen spec (include/sfrcdem/specimen/specimen_spec.hpp, read by
+// include/sfrcdem/io/specimen_spec_json.hpp; docs/specimen.md);
 // keys it leaves out take the embedded default's values. Writes into DIR (default
 // out/build_specimen):
 //   results.json    the specimen report, volume fractions as {"target", "achieved"}, the config
@@ -20,6 +21,7 @@
 
 #include <sfrcdem/io/atomic_file.hpp>
 #include <sfrcdem/io/json_params.hpp>
+#include <sfrcdem/io/specimen_spec_json.hpp>
 #include <sfrcdem/specimen/builder.hpp>
 #include <sfrcdem/version.hpp>
 

@@ -89,10 +89,7 @@ inline io::Json read_config(const char* default_config, const std::string& path,
 
 /// j[key] as an object, or an InputError naming path.key.
 inline const io::Json& object(const io::Json& j, const std::string& path, const std::string& key) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(path + "." + key + " is missing");
-  if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
-  return *it;
+  return io::required_object(j, path, key);
 }
 
 /// A JSON array of group names.

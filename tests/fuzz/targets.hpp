@@ -42,6 +42,7 @@
 #include <sfrcdem/io/group_table_json.hpp>
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/io/sealed_file.hpp>
+#include <sfrcdem/io/specimen_spec_json.hpp>
 #include <sfrcdem/io/trial_log.hpp>
 #include <sfrcdem/lab/fiber_tension.hpp>
 #include <sfrcdem/lab/pullout.hpp>

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "sfrcdem/integrator/central_difference.hpp"
+#include "sfrcdem/io/specimen_spec_json.hpp"
 #include "sfrcdem/specimen/fiber.hpp"
 #include "sfrcdem/specimen/specimen.hpp"
 #include "sfrcdem/specimen/specimen_spec.hpp"

@@ -49,28 +49,9 @@ namespace sfrcdem::io {
 
 namespace group_json_detail {
 
-/// "a.b" or, at the root, "b".
-inline std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
-
-/// Rejects keys of object `j` that are not in `allowed`.
-inline void only_keys(const Json& j, const std::string& path, std::initializer_list<std::string_view> allowed) {
-  if (!j.is_object()) throw InputError((path.empty() ? std::string("the group table") : path) + " must be a JSON object");
-  for (const auto& [key, value] : j.items())
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-      throw InputError(join(path, key) + " is not a known key");
-}
-
-/// The member `key` of `j`; an InputError naming the path when it is absent.
-inline const Json& member(const Json& j, const std::string& path, const std::string& key) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(join(path, key) + " is missing");
-  return *it;
-}
-
 /// An optional "comment" must at least be a string (so a misplaced object is not ignored).
 inline void check_comment(const Json& j, const std::string& path) {
-  const auto it = j.find("comment");
-  if (it != j.end() && !it->is_string()) throw InputError(join(path, "comment") + " must be a string");
+  if (const Json* c = find_member(j, "comment")) (void)read_string(*c, key_path(path, "comment"));
 }
 
 template <ContactLaw... Laws>
@@ -84,12 +65,12 @@ std::string law_names(bool bonded_only) {
 template <ContactLaw... Laws>
 void read_law(core::GroupTable<Laws...>& table, const Json& j, const std::string& path, std::uint16_t a,
               std::uint16_t b, bool bonded) {
-  only_keys(j, path, {"law", "params"});
-  const Json& law = member(j, path, "law");
-  if (!law.is_string()) throw InputError(join(path, "law") + " must be a string (a law name)");
+  require_keys(j, path, {"law", "params"});
+  const Json& law = required_member(j, path, "law");
+  if (!law.is_string()) throw InputError(key_path(path, "law") + " must be a string (a law name)");
   const std::string name = law.get<std::string>();
-  const Json& params = member(j, path, "params");
-  const std::string params_path = join(path, "params");
+  const Json& params = required_member(j, path, "params");
+  const std::string params_path = key_path(path, "params");
   bool found = false;
   (
       [&] {
@@ -101,14 +82,14 @@ void read_law(core::GroupTable<Laws...>& table, const Json& j, const std::string
           else table.template set_unbonded<Laws>(a, b, p);
         } else {
           if (bonded)
-            throw InputError(join(path, "law") + ": '" + name + "' is not a bonded law (bonded laws of this set: " +
+            throw InputError(key_path(path, "law") + ": '" + name + "' is not a bonded law (bonded laws of this set: " +
                              law_names<Laws...>(true) + ")");
           table.template set_unbonded<Laws>(a, b, params_from_json<typename Laws::Params>(params, params_path));
         }
       }(),
       ...);
   if (!found)
-    throw InputError(join(path, "law") + ": unknown law '" + name + "' (this law set has: " + law_names<Laws...>(false) +
+    throw InputError(key_path(path, "law") + ": unknown law '" + name + "' (this law set has: " + law_names<Laws...>(false) +
                      ")");
 }
 
@@ -130,15 +111,16 @@ Json law_to_json(const core::GroupTable<Laws...>& table, const core::LawChoice& 
 template <ContactLaw... Laws>
 core::GroupTable<Laws...> group_table_from_json(const Json& j, const std::string& root = "") {
   using namespace group_json_detail;
-  only_keys(j, root, {"phases", "groups", "comment"});
+  require_object(j, root.empty() ? std::string("the group table") : root);
+  require_keys(j, root, {"phases", "groups", "comment"});
   check_comment(j, root);
 
-  const Json& phases = member(j, root, "phases");
-  if (!phases.is_array() || phases.empty()) throw InputError(join(root, "phases") + " must be a non-empty array of phase names");
-  if (phases.size() > 0xFFFF) throw InputError(join(root, "phases") + ": at most 65535 phases");
+  const Json& phases = required_member(j, root, "phases");
+  if (!phases.is_array() || phases.empty()) throw InputError(key_path(root, "phases") + " must be a non-empty array of phase names");
+  if (phases.size() > 0xFFFF) throw InputError(key_path(root, "phases") + ": at most 65535 phases");
   std::vector<std::string> names;
   for (std::size_t k = 0; k < phases.size(); ++k) {
-    const std::string where = join(root, "phases[" + std::to_string(k) + "]");
+    const std::string where = index_path(key_path(root, "phases"), k);
     if (!phases[k].is_string() || phases[k].get<std::string>().empty())
       throw InputError(where + " must be a non-empty string (a phase name)");
     const std::string name = phases[k].get<std::string>();
@@ -157,25 +139,25 @@ core::GroupTable<Laws...> group_table_from_json(const Json& j, const std::string
   };
 
   core::GroupTable<Laws...> table(names);
-  const Json& groups = member(j, root, "groups");
-  if (!groups.is_array()) throw InputError(join(root, "groups") + " must be an array of contact groups");
+  const Json& groups = required_member(j, root, "groups");
+  if (!groups.is_array()) throw InputError(key_path(root, "groups") + " must be an array of contact groups");
   std::map<std::pair<std::uint16_t, std::uint16_t>, std::size_t> declared;  // unordered pair → JSON index
   for (std::size_t g = 0; g < groups.size(); ++g) {
-    const std::string path = join(root, "groups[" + std::to_string(g) + "]");
+    const std::string path = index_path(key_path(root, "groups"), g);
     const Json& group = groups[g];
-    only_keys(group, path, {"phases", "unbonded", "bonded", "comment"});
+    require_keys(group, path, {"phases", "unbonded", "bonded", "comment"});
     check_comment(group, path);
-    const Json& pair = member(group, path, "phases");
+    const Json& pair = required_member(group, path, "phases");
     if (!pair.is_array() || pair.size() != 2)
       throw InputError(path + ".phases must be an array of two phase names, e.g. [\"matrix\", \"fiber\"]");
     const std::uint16_t a = phase_of(pair[0], path + ".phases[0]");
     const std::uint16_t b = phase_of(pair[1], path + ".phases[1]");
     const std::pair<std::uint16_t, std::uint16_t> key{std::min(a, b), std::max(a, b)};
     if (const auto it = declared.find(key); it != declared.end())
-      throw InputError(path + ".phases: the pair (" + names[a] + ", " + names[b] + ") is already declared by " + join(root, "groups[") +
+      throw InputError(path + ".phases: the pair (" + names[a] + ", " + names[b] + ") is already declared by " + key_path(root, "groups[") +
                        std::to_string(it->second) + "]");
     declared.emplace(key, g);
-    read_law(table, member(group, path, "unbonded"), path + ".unbonded", a, b, false);
+    read_law(table, required_member(group, path, "unbonded"), path + ".unbonded", a, b, false);
     if (const auto it = group.find("bonded"); it != group.end()) read_law(table, *it, path + ".bonded", a, b, true);
   }
   return table;

@@ -54,30 +54,14 @@ inline Json without(const Json& j, std::initializer_list<const char*> keys) {
   for (const char* k : keys) out.erase(k);
   return out;
 }
-inline std::string text(const Json& j, const std::string& path, const std::string& key) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(path + "." + key + " is missing");
-  if (!it->is_string()) throw InputError(path + "." + key + " must be a string");
-  return it->get<std::string>();
-}
-inline const Json& object(const Json& j, const std::string& path, const std::string& key) {
-  const auto it = j.find(key);
-  if (it == j.end()) throw InputError(path + "." + key + " is missing");
-  if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
-  return *it;
-}
-inline Json optional_object(const Json& j, const std::string& path, const std::string& key) {
-  const auto it = j.find(key);
-  if (it == j.end()) return Json::object();
-  if (!it->is_object()) throw InputError(path + "." + key + " must be a JSON object");
-  return *it;
-}
-
-/// Whether `key` names a field of P's field table.
-template <class P>
-bool has_field(const std::string& key) {
-  return std::apply([&](const auto&... f) { return ((f.name == key) || ...); }, P::fields());
-}
+// The JSON names of the config's enums.
+inline constexpr EnumNames<shpb::ChannelUnit, 3> kChannelUnits{
+    {{"strain", shpb::ChannelUnit::strain}, {"microstrain", shpb::ChannelUnit::microstrain}, {"volt", shpb::ChannelUnit::volt}}};
+inline constexpr EnumNames<shpb::BridgeKind, 3> kBridgeKinds{
+    {{"quarter", shpb::BridgeKind::quarter}, {"half", shpb::BridgeKind::half}, {"full", shpb::BridgeKind::full}}};
+inline constexpr EnumNames<shpb::PickMethod, 3> kPickMethods{{{"robust", shpb::PickMethod::robust},
+                                                               {"trigger_fraction", shpb::PickMethod::trigger_fraction},
+                                                               {"manual", shpb::PickMethod::manual}}};
 
 struct BridgeNumbers {
   double excitation = 0.0, gain = 0.0, gauge_factor = 0.0;
@@ -95,26 +79,18 @@ struct BridgeNumbers {
 inline shpb::GaugeChannel gauge(const Json& j, const std::string& path, double poisson_ratio) {
   require_keys(j, path, {"column", "unit", "sign", "bridge"});
   shpb::GaugeChannel g;
-  g.column = text(j, path, "column");
+  g.column = required_string(j, path, "column");
   if (g.column.empty()) throw InputError(path + ".column must name a column of the record");
-  const std::string unit = text(j, path, "unit");
-  if (unit == "strain") g.unit = shpb::ChannelUnit::strain;
-  else if (unit == "microstrain") g.unit = shpb::ChannelUnit::microstrain;
-  else if (unit == "volt") g.unit = shpb::ChannelUnit::volt;
-  else throw InputError(path + ".unit must be \"strain\", \"microstrain\" or \"volt\", got \"" + unit + "\"");
+  g.unit = read_enum(required_member(j, path, "unit"), path + ".unit", kChannelUnits);
   if (j.contains("sign")) {
     const double s = number(j, path, "sign");
     if (s != 1.0 && s != -1.0) throw InputError(path + ".sign must be 1 or -1, got " + sfrcdem::detail::format_value(s));
     g.sign = s;
   }
   if (g.unit == shpb::ChannelUnit::volt) {
-    const Json& b = object(j, path, "bridge");
+    const Json& b = required_object(j, path, "bridge");
     const std::string bp = path + ".bridge";
-    const std::string kind = text(b, bp, "kind");
-    if (kind == "quarter") g.bridge.kind = shpb::BridgeKind::quarter;
-    else if (kind == "half") g.bridge.kind = shpb::BridgeKind::half;
-    else if (kind == "full") g.bridge.kind = shpb::BridgeKind::full;
-    else throw InputError(bp + ".kind must be \"quarter\", \"half\" or \"full\", got \"" + kind + "\"");
+    g.bridge.kind = read_enum(required_member(b, bp, "kind"), bp + ".kind", kBridgeKinds);
     const auto n = params_from_json<BridgeNumbers>(without(b, {"kind"}), bp, {}, true);
     g.bridge.excitation = n.excitation;
     g.bridge.gain = n.gain;
@@ -122,7 +98,7 @@ inline shpb::GaugeChannel gauge(const Json& j, const std::string& path, double p
     g.bridge.poisson_ratio = poisson_ratio;
     g.bridge.validate(bp + ".");
   } else if (j.contains("bridge")) {
-    throw InputError(path + ".bridge is only for unit \"volt\" (this gauge records " + unit + ")");
+    throw InputError(path + ".bridge is only for unit \"volt\" (this gauge records " + enum_name(g.unit, kChannelUnits) + ")");
   }
   return g;
 }
@@ -130,14 +106,13 @@ inline shpb::GaugeChannel gauge(const Json& j, const std::string& path, double p
 inline void bar(const Json& root, const std::string& path, const std::string& key, bool transmitted,
                 shpb::RecordBarParams& params, std::vector<shpb::GaugeChannel>& gauges,
                 std::vector<std::string>& contexts, bool* quiet) {
-  const Json& j = object(root, path, key);
+  const Json& j = required_object(root, path, key);
   const std::string p = path + "." + key;
   params = params_from_json<shpb::RecordBarParams>(without(j, {"gauges", "quiet_far_end"}), p, {}, true);
   if (transmitted) {
     const auto it = j.find("quiet_far_end");
     if (it == j.end()) throw InputError(p + ".quiet_far_end is missing (true for a non-reflecting far end)");
-    if (!it->is_boolean()) throw InputError(p + ".quiet_far_end must be true or false");
-    *quiet = it->get<bool>();
+    *quiet = read_bool(*it, p + ".quiet_far_end");
   } else if (j.contains("quiet_far_end")) {
     throw InputError(p + ".quiet_far_end is not a known key (the transmitted bar's far end only)");
   }
@@ -160,17 +135,17 @@ inline ShpbRecordsConfig shpb_records_config_from_json(const Json& j, const std:
   require_keys(j, path, {"description", "record", "incident_bar", "transmitted_bar", "specimen", "conditioning",
                          "picking", "dispersion", "analysis", "static_strength"});
   ShpbRecordsConfig c;
-  if (j.contains("description")) c.description = text(j, path, "description");
+  if (j.contains("description")) c.description = required_string(j, path, "description");
   shpb::RecordsSetup& s = c.setup;
   s.context = path + ".";
   {
-    const Json& r = object(j, path, "record");
+    const Json& r = required_object(j, path, "record");
     const std::string rp = path + ".record";
     require_keys(r, rp, {"file", "time_column", "time_scale"});
-    const std::filesystem::path file = text(r, rp, "file");
+    const std::filesystem::path file = required_string(r, rp, "file");
     if (file.empty()) throw InputError(rp + ".file must name the record file");
     c.record_file = file.is_absolute() || base_dir.empty() ? file : base_dir / file;
-    if (r.contains("time_column")) s.time_column = text(r, rp, "time_column");
+    if (r.contains("time_column")) s.time_column = required_string(r, rp, "time_column");
     if (r.contains("time_scale")) {
       s.time_scale = number(r, rp, "time_scale");
       require_positive(rp + ".time_scale", s.time_scale);
@@ -179,26 +154,22 @@ inline ShpbRecordsConfig shpb_records_config_from_json(const Json& j, const std:
   bar(j, path, "incident_bar", false, s.incident_bar, s.incident_channels, s.incident_contexts, nullptr);
   bar(j, path, "transmitted_bar", true, s.transmitted_bar, s.transmitted_channels, s.transmitted_contexts,
       &s.transmitted_quiet_far_end);
-  s.specimen = params_from_json<shpb::RecordSpecimenParams>(object(j, path, "specimen"), path + ".specimen", {}, true);
+  s.specimen = params_from_json<shpb::RecordSpecimenParams>(required_object(j, path, "specimen"), path + ".specimen", {}, true);
   s.conditioning = params_from_json<shpb::ConditioningParams>(optional_object(j, path, "conditioning"),
                                                               path + ".conditioning");
   {
     const Json pj = optional_object(j, path, "picking");
     const std::string pp = path + ".picking";
+    // The keys of two field tables in one object: each goes to the table that has it.
+    reject_unknown_keys(pj, pp, [](std::string_view key) {
+      return key == "method" || has_field<shpb::PickingParams>(key) || has_field<shpb::FrontPickParams>(key);
+    });
     Json own = Json::object(), robust = Json::object();
     for (const auto& [key, value] : pj.items()) {
-      if (key == "method") continue;
       if (has_field<shpb::PickingParams>(key)) own[key] = value;
       else if (has_field<shpb::FrontPickParams>(key)) robust[key] = value;
-      else throw InputError(pp + "." + key + " is not a known key");
     }
-    if (pj.contains("method")) {
-      const std::string m = text(pj, pp, "method");
-      if (m == "robust") s.picking.method = shpb::PickMethod::robust;
-      else if (m == "trigger_fraction") s.picking.method = shpb::PickMethod::trigger_fraction;
-      else if (m == "manual") s.picking.method = shpb::PickMethod::manual;
-      else throw InputError(pp + ".method must be \"robust\", \"trigger_fraction\" or \"manual\", got \"" + m + "\"");
-    }
+    if (const Json* m = find_member(pj, "method")) s.picking.method = read_enum(*m, pp + ".method", kPickMethods);
     if (s.picking.method == shpb::PickMethod::manual && !pj.contains("arrival_time_s"))
       throw InputError(pp + ".arrival_time_s is missing (method \"manual\" takes the front from it)");
     s.picking.robust = params_from_json<shpb::FrontPickParams>(robust, pp);
@@ -210,23 +181,20 @@ inline ShpbRecordsConfig shpb_records_config_from_json(const Json& j, const std:
     const Json d = optional_object(j, path, "dispersion");
     const std::string dp = path + ".dispersion";
     require_keys(d, dp, {"enabled"});
-    if (d.contains("enabled")) {
-      if (!d.at("enabled").is_boolean()) throw InputError(dp + ".enabled must be true or false");
-      s.dispersion_correction = d.at("enabled").get<bool>();
-    }
+    if (const Json* e = find_member(d, "enabled")) s.dispersion_correction = read_bool(*e, dp + ".enabled");
   }
   s.analysis = params_from_json<shpb::RecordAnalysisOptions>(optional_object(j, path, "analysis"), path + ".analysis");
   {
     const Json f = optional_object(j, path, "static_strength");
     const std::string fp = path + ".static_strength";
-    const std::string source = f.contains("source") ? text(f, fp, "source") : "none";
+    const std::string source = f.contains("source") ? required_string(f, fp, "source") : "none";
     if (source == "none") {
       require_keys(f, fp, {"source"});
     } else if (source == "value") {
       require_keys(f, fp, {"source", "value_pa", "note"});
       s.static_strength = number(f, fp, "value_pa");
       require_positive(fp + ".value_pa", s.static_strength);
-      c.static_strength_note = f.contains("note") ? text(f, fp, "note") : "";
+      c.static_strength_note = f.contains("note") ? required_string(f, fp, "note") : "";
       if (c.static_strength_note.empty())
         throw InputError(fp + ".note must say where the value comes from (e.g. the lab's compression test)");
     } else {

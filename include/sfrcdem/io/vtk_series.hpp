@@ -527,23 +527,18 @@ class FrameSchedule {
 inline FrameSchedule frame_schedule_from_json(const Json& j, const std::string& path) {
   require_keys(j, path, {"strains", "end"});
   std::vector<double> strains;
-  if (j.contains("strains")) {
-    const Json& a = j.at("strains");
-    if (!a.is_array()) throw InputError(path + ".strains must be an array of numbers");
-    for (std::size_t k = 0; k < a.size(); ++k) {
-      const std::string at = path + ".strains[" + std::to_string(k) + "]";
-      if (!a[k].is_number()) throw InputError(at + " must be a number");
-      const double v = a[k].get<double>();
+  if (const Json* a = find_member(j, "strains")) {
+    const std::string list = path + ".strains";
+    read_array(*a, list, "an array of numbers", [&](const Json& e, const std::string& at) {
+      const double v = read_number(e, at);
       if (!std::isfinite(v) || v < 0) throw InputError(at + " must be finite and >= 0 (got " + std::to_string(v) + ")");
-      if (k > 0 && !(v > strains.back())) throw InputError(at + " must be above " + path + ".strains[" + std::to_string(k - 1) + "]");
+      if (!strains.empty() && !(v > strains.back()))
+        throw InputError(at + " must be above " + index_path(list, strains.size() - 1));
       strains.push_back(v);
-    }
+    });
   }
   bool at_end = false;
-  if (j.contains("end")) {
-    if (!j.at("end").is_boolean()) throw InputError(path + ".end must be true or false");
-    at_end = j.at("end").get<bool>();
-  }
+  if (const Json* e = find_member(j, "end")) at_end = read_bool(*e, path + ".end");
   return {std::move(strains), at_end};
 }
 

@@ -35,6 +35,7 @@
 #include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/io/json_params.hpp"
 #include "sfrcdem/io/sealed_file.hpp"
+#include "sfrcdem/io/specimen_spec_json.hpp"
 #include "sfrcdem/simulation.hpp"
 #include "sfrcdem/specimen/aggregate_shape.hpp"
 #include "sfrcdem/specimen/random.hpp"

@@ -1,21 +1,23 @@
 #pragma once
-// The JSON description of an SFRC specimen (docs/study.md §1–4; docs/specimen.md): the domain
-// (a cylinder of given diameter and height, or a box), the coarse aggregate (volume fraction,
-// sieve curve, random polyhedral templates, pebble fill, density), the steel fibres (volume
-// fraction, ball radius, balls per fibre or aspect ratio, straight or hooked ends, isotropic or
-// aligned orientation, density), the matrix balls (radius range, target porosity, density), the
-// knobs of settling and equilibration, the bond gap of the grouping step, and the seed.
+// The description of an SFRC specimen, as its JSON config gives it (docs/study.md §1–4;
+// docs/specimen.md): the domain (a cylinder of given diameter and height, or a box), the coarse
+// aggregate (volume fraction, sieve curve, random polyhedral templates, pebble fill, density),
+// the steel fibres (volume fraction, ball radius, balls per fibre or aspect ratio, straight or
+// hooked ends, isotropic or aligned orientation, density), the matrix balls (radius range,
+// target porosity, density), the knobs of settling and equilibration, the bond gap of the
+// grouping step, and the seed.
 //
 // Every field is validated; a rejected value throws InputError naming it with its JSON path
-// ("fiber.ball_radius must be > 0, got -0.0005"), and so does an unknown key ("matrix.porsity is
-// not a known key"), so a typo never silently falls back to a default. Checks that need several
-// fields are made here too, before any work is done: a fibre longer than the specimen's smallest
-// dimension, an aggregate larger than it, and volume fractions that random placement cannot
-// reach (see SpecimenSpec::validate for the limits and why).
+// ("fiber.ball_radius must be > 0, got -0.0005"). Checks that need several fields are made here
+// too, before any work is done: a fibre longer than the specimen's smallest dimension, an
+// aggregate larger than it, and volume fractions that random placement cannot reach (see
+// SpecimenSpec::validate for the limits and why).
 //
 // SI units throughout: lengths in m, densities in kg/m³, angles in degrees (as the JSON says).
-// The JSON keys are the field names (docs/architecture.md §5). JSON goes through io/json_params.hpp, the
-// io/ wrapper of nlohmann/json.
+// The JSON keys are the field names (docs/architecture.md §5). This header holds no JSON: the
+// spec is read and written by io/specimen_spec_json.hpp (spec_from_json, to_json), through the
+// one reader of io/json_params.hpp, which also rejects unknown keys ("matrix.porsity is not a
+// known key").
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -28,7 +30,6 @@
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/vec.hpp"
 #include "sfrcdem/detail/fields.hpp"
-#include "sfrcdem/io/json_params.hpp"
 #include "sfrcdem/specimen/aggregate_shape.hpp"
 #include "sfrcdem/specimen/gradation.hpp"
 #include "sfrcdem/specimen/pebble_fill.hpp"
@@ -375,225 +376,5 @@ struct SpecimenSpec {
             "< the smallest sieve size", aggregate.min_gap);
   }
 };
-
-// ---- JSON --------------------------------------------------------------------------------------
-
-namespace spec_detail {
-
-using io::Json;
-
-inline const Json* find(const Json& j, const char* key) {
-  const auto it = j.find(key);
-  return it == j.end() ? nullptr : &*it;
-}
-inline std::string read_string(const Json& v, const std::string& path) {
-  if (!v.is_string()) throw InputError(path + " must be a string");
-  return v.get<std::string>();
-}
-inline double read_number(const Json& v, const std::string& path) {
-  if (!v.is_number()) throw InputError(path + " must be a number");
-  return v.get<double>();
-}
-inline Vec3 read_vec3(const Json& v, const std::string& path) {
-  if (!v.is_array() || v.size() != 3) throw InputError(path + " must be an array of 3 numbers");
-  return {read_number(v[0], path + "[0]"), read_number(v[1], path + "[1]"), read_number(v[2], path + "[2]")};
-}
-inline Json vec3_json(const Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
-
-/// Reads the keys of `j` listed in P::fields() into `p` (types checked), leaving the others.
-template <class P>
-void read_fields(const Json& j, const std::string& path, P& p) {
-  std::apply([&](const auto&... f) {
-    ([&] {
-      const auto it = j.find(std::string(f.name));
-      if (it == j.end()) return;
-      const std::string where = path + "." + std::string(f.name);
-      using T = std::remove_cvref_t<decltype(p.*(f.member))>;
-      if constexpr (std::is_integral_v<T>) {
-        if (!io::integer_fits<T>(*it)) throw InputError(where + " must be an integer" + io::integer_range<T>());
-        p.*(f.member) = it->template get<T>();
-      } else {
-        if (!it->is_number()) throw InputError(where + " must be a number [" + std::string(f.unit) + "]");
-        p.*(f.member) = it->template get<T>();
-      }
-    }(), ...);
-  }, P::fields());
-}
-template <class P>
-void write_fields(Json& j, const P& p) {
-  std::apply([&](const auto&... f) { ((j[std::string(f.name)] = p.*(f.member)), ...); }, P::fields());
-}
-/// Unknown keys of `j`: any not in P::fields() and not in `extra`.
-template <class P>
-void reject_unknown(const Json& j, const std::string& path, std::initializer_list<const char*> extra = {}) {
-  if (!j.is_object()) throw InputError(path + " must be a JSON object");
-  for (const auto& item : j.items()) {
-    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
-    bool known = false;
-    std::apply([&](const auto&... f) { ((known = known || key == f.name), ...); }, P::fields());
-    for (const char* e : extra) known = known || key == e;
-    if (!known) throw InputError(path + "." + key + " is not a known key");
-  }
-}
-
-inline std::vector<SievePoint> read_sieve_curve(const Json& v, const std::string& path) {
-  if (!v.is_array()) throw InputError(path + " must be an array of [size, percent_passing] pairs");
-  std::vector<SievePoint> points;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    const std::string where = path + "[" + std::to_string(i) + "]";
-    const Json& e = v[i];
-    if (e.is_array()) {
-      if (e.size() != 2) throw InputError(where + " must be a [size, percent_passing] pair");
-      points.push_back({read_number(e[0], where + "[0]"), read_number(e[1], where + "[1]")});
-    } else if (e.is_object()) {
-      io::require_keys(e, where, {"size", "percent_passing"});
-      points.push_back({io::number(e, where, "size"), io::number(e, where, "percent_passing")});
-    } else {
-      throw InputError(where + " must be a [size, percent_passing] pair");
-    }
-  }
-  return points;
-}
-
-}  // namespace spec_detail
-
-/// Reads a spec from JSON: keys absent keep their defaults, unknown keys and bad values throw
-/// InputError naming them; then SpecimenSpec::validate(). `path` is where the spec sits in the
-/// user's file (e.g. "config.specimen"): it prefixes every key named in errors ("" = the top).
-inline SpecimenSpec spec_from_json(const io::Json& j, const std::string& path = "") {
-  using namespace spec_detail;
-  const std::string p = path.empty() ? std::string() : path + ".";  // prefix of every key named in errors
-  if (!j.is_object()) throw InputError((path.empty() ? std::string("specimen spec") : path) + " must be a JSON object");
-  io::require_keys(j, path.empty() ? std::string("spec") : path, {"description", "seed", "domain", "aggregate", "fiber", "matrix",
-                                                               "equilibration", "grouping"});
-  SpecimenSpec s;
-  if (const Json* v = find(j, "description")) s.description = read_string(*v, p + "description");
-  if (const Json* v = find(j, "seed")) {
-    if (!v->is_number_integer() || (v->is_number_integer() && !v->is_number_unsigned() && v->get<std::int64_t>() < 0))
-      throw InputError(p + "seed must be a non-negative integer");
-    s.seed = v->get<std::uint64_t>();
-  }
-  if (const Json* d = find(j, "domain")) {
-    if (!d->is_object()) throw InputError(p + "domain must be a JSON object");
-    std::string shape = "cylinder";
-    if (const Json* v = find(*d, "shape")) shape = read_string(*v, p + "domain.shape");
-    if (shape == "cylinder") {
-      io::require_keys(*d, p + "domain", {"shape", "diameter", "height"});
-      s.domain.shape = DomainShape::cylinder;
-      if (const Json* v = find(*d, "diameter")) s.domain.diameter = read_number(*v, p + "domain.diameter");
-      if (const Json* v = find(*d, "height")) s.domain.height = read_number(*v, p + "domain.height");
-    } else if (shape == "box") {
-      io::require_keys(*d, p + "domain", {"shape", "size"});
-      s.domain.shape = DomainShape::box;
-      if (const Json* v = find(*d, "size")) s.domain.size = read_vec3(*v, p + "domain.size");
-    } else {
-      throw InputError(p + "domain.shape must be \"cylinder\" or \"box\", got \"" + shape + "\"");
-    }
-  }
-  if (const Json* a = find(j, "aggregate")) {
-    reject_unknown<AggregateSpec>(*a, p + "aggregate", {"sieve_curve", "templates", "pebble_fill"});
-    read_fields(*a, p + "aggregate", s.aggregate);
-    if (const Json* v = find(*a, "sieve_curve")) s.aggregate.sieve_curve = read_sieve_curve(*v, p + "aggregate.sieve_curve");
-    if (const Json* v = find(*a, "templates")) {
-      reject_unknown<AggregateTemplateSetParams>(*v, p + "aggregate.templates");
-      read_fields(*v, p + "aggregate.templates", s.aggregate.templates);
-    }
-    if (const Json* v = find(*a, "pebble_fill")) {
-      reject_unknown<PebbleFillParams>(*v, p + "aggregate.pebble_fill");
-      read_fields(*v, p + "aggregate.pebble_fill", s.aggregate.pebble_fill);
-    }
-  }
-  if (const Json* f = find(j, "fiber")) {
-    reject_unknown<FiberSpec>(*f, p + "fiber", {"aspect_ratio", "shape", "orientation", "axis", "volume_basis", "placement"});
-    read_fields(*f, p + "fiber", s.fiber);
-    if (const Json* v = find(*f, "aspect_ratio")) {
-      if (find(*f, "balls_per_fiber"))
-        throw InputError(p + "fiber: give balls_per_fiber or aspect_ratio, not both (for touching balls they are equal)");
-      const double a = read_number(*v, p + "fiber.aspect_ratio");
-      // A chain of N touching balls of diameter d is N·d long: its aspect ratio is N exactly.
-      require(std::isfinite(a) && a >= 2 && a <= 1e6 && std::abs(a - std::round(a)) < 1e-9, p + "fiber.aspect_ratio",
-              "a whole number >= 2 (the number of touching balls, at most 1e6)", a);
-      s.fiber.balls_per_fiber = static_cast<int>(std::lround(a));
-    }
-    if (const Json* v = find(*f, "shape")) {
-      const std::string shape = read_string(*v, p + "fiber.shape");
-      if (shape == "straight") s.fiber.shape = FiberShape::straight;
-      else if (shape == "hooked") s.fiber.shape = FiberShape::hooked;
-      else throw InputError(p + "fiber.shape must be \"straight\" or \"hooked\", got \"" + shape + "\"");
-    }
-    if (const Json* v = find(*f, "orientation")) {
-      const std::string o = read_string(*v, p + "fiber.orientation");
-      if (o == "isotropic") s.fiber.orientation = FiberOrientation::isotropic;
-      else if (o == "aligned") s.fiber.orientation = FiberOrientation::aligned;
-      else throw InputError(p + "fiber.orientation must be \"isotropic\" or \"aligned\", got \"" + o + "\"");
-    }
-    if (const Json* v = find(*f, "axis")) s.fiber.axis = read_vec3(*v, p + "fiber.axis");
-    if (const Json* v = find(*f, "placement")) {
-      const std::string b = read_string(*v, p + "fiber.placement");
-      if (b == "after_aggregates") s.fiber.placement = FiberPlacement::after_aggregates;
-      else if (b == "before_aggregates") s.fiber.placement = FiberPlacement::before_aggregates;
-      else throw InputError(p + "fiber.placement must be \"after_aggregates\" or \"before_aggregates\", got \"" + b + "\"");
-    }
-    if (const Json* v = find(*f, "volume_basis")) {
-      const std::string b = read_string(*v, p + "fiber.volume_basis");
-      if (b == "balls") s.fiber.volume_basis = FiberVolumeBasis::balls;
-      else if (b == "cylinder") s.fiber.volume_basis = FiberVolumeBasis::cylinder;
-      else throw InputError(p + "fiber.volume_basis must be \"balls\" or \"cylinder\", got \"" + b + "\"");
-    }
-  }
-  if (const Json* m = find(j, "matrix")) {
-    reject_unknown<MatrixSpec>(*m, p + "matrix");
-    read_fields(*m, p + "matrix", s.matrix);
-  }
-  if (const Json* e = find(j, "equilibration")) {
-    reject_unknown<EquilibrationSpec>(*e, p + "equilibration");
-    read_fields(*e, p + "equilibration", s.equilibration);
-  }
-  if (const Json* g = find(j, "grouping")) {
-    reject_unknown<GroupingSpec>(*g, p + "grouping");
-    read_fields(*g, p + "grouping", s.grouping);
-  }
-  s.validate(p);
-  return s;
-}
-
-/// The spec as JSON; spec_from_json(to_json(s)) gives s back.
-inline io::Json to_json(const SpecimenSpec& s) {
-  using namespace spec_detail;
-  Json j = Json::object();
-  j["description"] = s.description;
-  j["seed"] = s.seed;
-  if (s.domain.shape == DomainShape::cylinder)
-    j["domain"] = {{"shape", "cylinder"}, {"diameter", s.domain.diameter}, {"height", s.domain.height}};
-  else
-    j["domain"] = {{"shape", "box"}, {"size", vec3_json(s.domain.size)}};
-  Json a = Json::object();
-  write_fields(a, s.aggregate);
-  Json curve = Json::array();
-  for (const SievePoint& p : s.aggregate.sieve_curve) curve.push_back(Json::array({p.size, p.percent_passing}));
-  a["sieve_curve"] = curve;
-  Json t = Json::object(), pf = Json::object();
-  write_fields(t, s.aggregate.templates);
-  write_fields(pf, s.aggregate.pebble_fill);
-  a["templates"] = t;
-  a["pebble_fill"] = pf;
-  j["aggregate"] = a;
-  Json f = Json::object();
-  write_fields(f, s.fiber);
-  f["shape"] = s.fiber.shape == FiberShape::straight ? "straight" : "hooked";
-  f["orientation"] = s.fiber.orientation == FiberOrientation::isotropic ? "isotropic" : "aligned";
-  f["axis"] = vec3_json(s.fiber.axis);
-  f["volume_basis"] = s.fiber.volume_basis == FiberVolumeBasis::balls ? "balls" : "cylinder";
-  f["placement"] = s.fiber.placement == FiberPlacement::after_aggregates ? "after_aggregates" : "before_aggregates";
-  j["fiber"] = f;
-  Json m = Json::object(), e = Json::object(), g = Json::object();
-  write_fields(m, s.matrix);
-  write_fields(e, s.equilibration);
-  write_fields(g, s.grouping);
-  j["matrix"] = m;
-  j["equilibration"] = e;
-  j["grouping"] = g;
-  return j;
-}
 
 }  // namespace sfrcdem::specimen
