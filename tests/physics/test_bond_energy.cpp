@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "support/scenes.hpp"
+#include "support/transition_bound.hpp"
 
 using namespace sfrcdem;
 using namespace sfrcdem::testing;
@@ -107,6 +108,9 @@ TEST_CASE("undamped bonded chain vibrating in 3D: kinetic + strain energy consta
   CHECK(strain_seen > 0.1);  // the bonds really were loaded
   CHECK(worst < 1e-4);       // docs/model.md §5 test 2
   CHECK(worst_corrected < 0.1 * worst);  // bounded, no drift: mostly velocity Verlet's term
+  // Bonds only (the linear parts have kn = ks = 0): nothing that starts or ends books anything
+  // (2κ|Δd|² with κ = 0, tests/support/transition_bound.hpp).
+  CHECK(sim.energy().transition == 0.0);
 }
 
 TEST_CASE("vibrating free pair breaks its bond: E_pbstrain moves to E_broken, kinetic energy continuous") {
@@ -131,12 +135,17 @@ TEST_CASE("vibrating free pair breaks its bond: E_pbstrain moves to E_broken, ki
     sim.check_time_step(dt);
     const double input = sim.energy().input();
     Measured out;
+    testing::EngineOnsetCount onsets;  // the linear part starting and ending: it bounds E_transition
+    onsets.contacts<LinearParallelBond>(sim);
+    onsets.end_observation(sim.particles(), dt);
     double kinetic_prev = sim.energy().kinetic, pb_prev = bond_strain(sim), broken_prev = 0.0;
     double balance_prev = 0.0, largest_kinetic_step = 0.0;
     bool broke = false;
     const std::size_t steps = static_cast<std::size_t>(6e-6 / dt);
     for (std::size_t s = 0; s < steps; ++s) {
       sim.step(dt);
+      onsets.contacts<LinearParallelBond>(sim);
+      onsets.end_observation(sim.particles(), dt);
       const auto e = sim.energy();
       const double pb = bond_strain(sim);
       // residual = −(change of the bounded term) when every contact books its work; the term
@@ -172,6 +181,13 @@ TEST_CASE("vibrating free pair breaks its bond: E_pbstrain moves to E_broken, ki
     const auto e = sim.energy();
     CHECK(e.dashpot > 0.01 * input);  // the dashpots did work
     CHECK(e.kinetic > 0.1 * input);   // the pieces fly apart
+    // The term that closes the balance: the linear part parts (under the bond, then for good)
+    // and each onset or release books at most 2κ|Δd|² (tests/support/transition_bound.hpp).
+    MESSAGE("pair, dt = " << dt << ": transition " << e.transition << " J, bound " << onsets.bound() << " J ("
+                          << onsets.events() << " onsets/releases, max |dd| " << onsets.largest_increment()
+                          << " m) of " << input << " J put in");
+    CHECK(onsets.events() >= 1);
+    CHECK(std::abs(e.transition) <= onsets.bound());
     return out;
   };
   const Measured m1 = run(5e-10), m2 = run(2.5e-10);

@@ -137,6 +137,9 @@ TEST_CASE("bonded-chain cantilever: tip deflection, rotation and bond moments ma
     CHECK(e.local_damping == rel(0.5 * P * tip, 0.01));
     MESSAGE("cantilever ledger: residual/input " << e.residual() / e.body_work);
     CHECK(std::abs(e.residual()) < 1e-3 * e.body_work);
+    // Bonds only: the linear parts have no springs (kn = ks = 0), so whatever starts or ends
+    // books exactly 0 (2κ|Δd|² with κ = 0, tests/support/transition_bound.hpp).
+    CHECK(e.transition == 0.0);
   }
 
   SUBCASE("axial tip load") {
@@ -442,6 +445,9 @@ TEST_CASE("soft-bonded fibre-matrix pair: softening envelope, removal at u_crit,
     CHECK(e.softening + e.broken == rel(work_at_removal, 1e-9));
     CHECK(e.broken == rel(0.5 * gamma * sigma_c * u_crit * area, 2e-3));  // 1.78e-6 J
     CHECK(std::abs(e.residual()) < 1e-9 * work);
+    // Bonded to removal, and removed within g_r: the springs are handed over engaged (booked
+    // as `broken`), so no spring started or ended.
+    CHECK(e.transition == 0.0);
   }
   REQUIRE(sim.cracks().size() == 1);
   const observe::CrackEvent& crack = sim.cracks().events()[0];

@@ -76,6 +76,9 @@ TEST_CASE("a bonded pair pulled apart breaks at sigma_c A, logs one tension crac
   CHECK(e.broken == sfrcdem::testing::approx(crack.energy).epsilon(0.01));
   CHECK(e.boundary_work == sfrcdem::testing::approx(e.broken).epsilon(1e-6));
   CHECK(std::abs(e.residual()) < 1e-9 * e.boundary_work);
+  // The linear part has no springs (kn = ks = 0): its release when the balls part books
+  // exactly 0 (2κ|Δd|² with κ = 0, tests/support/transition_bound.hpp).
+  CHECK(e.transition == 0.0);
 }
 
 TEST_CASE("bonds installed in bulk, one by one, or by gap give the same simulation bit for bit") {

@@ -4,10 +4,13 @@
 #include "support/approx.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "support/scenes.hpp"
+#include "support/transition_bound.hpp"
 
 using namespace sfrcdem;
 using namespace sfrcdem::testing;
@@ -78,15 +81,27 @@ TEST_CASE("two clumps collide: linear momentum conserved, ledger closes") {
     const Vec3 p0 = momentum();
     const double e_in = sim.energy().input();
     std::size_t touching = 0;
+    const double dt = 2e-7;
+    testing::EngineOnsetCount onsets;  // pebble contacts starting and ending: they bound E_transition
+    onsets.contacts<contact::Linear>(sim);
+    onsets.end_observation(sim.particles(), dt);
     for (int s = 0; s < 40000; ++s) {
-      sim.step(2e-7);
+      sim.step(dt);
       touching += sim.contact_count() > 0;
+      onsets.contacts<contact::Linear>(sim);
+      onsets.end_observation(sim.particles(), dt);
     }
     CHECK(touching > 100);
     CHECK((momentum() - p0).norm() < 1e-12 * p0.norm() + 1e-15);
     const auto e = sim.energy();
     CHECK(e.dashpot > 0);
     CHECK(std::abs(e.residual()) < 1e-4 * e_in);
+    // The term that closes the balance: each pebble contact's onset or release books at most
+    // 2κ|Δd|² (tests/support/transition_bound.hpp).
+    MESSAGE("clump collision: transition ", e.transition, " J, bound ", onsets.bound(), " J (", onsets.events(),
+            " onsets/releases, max |dd| ", onsets.largest_increment(), " m) of ", e_in, " J put in");
+    CHECK(onsets.events() >= 2);
+    CHECK(std::abs(e.transition) <= onsets.bound());
   }
 }
 
@@ -105,7 +120,15 @@ TEST_CASE("a clump dropped on a floor comes to rest carrying its weight") {
   Simulation<LinearOnly, integrator::CentralDifference, boundary::Gravity, W> sim(
       std::move(store), linear_table(lp), integrator::CentralDifference{0.5}, boundary::Gravity{},
       W(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, lp, "floor"));
-  sim.run(200000, 2e-6);
+  const double dt = 2e-6;
+  testing::EngineOnsetCount onsets;  // pebbles touching and leaving the floor: they bound E_transition
+  const auto observe = [&](const auto& s) {
+    const W& floor = s.template boundary<W>();
+    onsets.wall(floor.name(), floor.shape(), lp, floor.velocity(), s.particles());
+    onsets.end_observation(s.particles(), dt);
+  };
+  observe(sim);
+  sim.run(200000, dt, observe);
   CHECK(-sim.boundary<W>().force().z() == sfrcdem::testing::approx(weight).epsilon(1e-3));
   CHECK(sim.particles().clumps.body[0].velocity.norm() < 1e-4);
   CHECK(sim.boundary<W>().contact_count() >= 3);  // rests on three or more pebbles
@@ -116,6 +139,12 @@ TEST_CASE("a clump dropped on a floor comes to rest carrying its weight") {
   MESSAGE("local damping ", e.local_damping, " J of ", e.input(), " J put in, residual ", e.residual(), " J");
   CHECK(e.local_damping > 0);
   CHECK(std::abs(e.residual()) < 1e-2 * e.input());
+  // The term that closes it: each pebble's onset or release on the floor books at most 2κ|Δd|²
+  // (tests/support/transition_bound.hpp).
+  MESSAGE("clump on the floor: transition ", e.transition, " J, bound ", onsets.bound(), " J (", onsets.events(),
+          " onsets/releases, max |dd| ", onsets.largest_increment(), " m)");
+  CHECK(onsets.events() >= 3);
+  CHECK(std::abs(e.transition) <= onsets.bound());
   // No pebble sinks below the floor by more than the static overlap scale.
   for (std::size_t i = 0; i < sim.particles().size(); ++i)
     CHECK(sim.particles().z[i] - sim.particles().radius[i] > -weight / lp.normal_stiffness);
@@ -156,4 +185,29 @@ TEST_CASE("the critical step of a long rigid rod does not fall with its length")
     CHECK(estimate <= rocking);
     CHECK(estimate >= 0.4 * std::sqrt(m_ball / k));
   }
+}
+
+TEST_CASE("a rotation step that cannot be solved names the clump") {
+  // A non-finite angular momentum (what a NaN moment leaves) has no midpoint solution: the
+  // error names the body, not just the solver, so the user can find it.
+  std::vector<core::Pebble> rod;
+  for (int k = 0; k < 5; ++k) rod.push_back({Vec3(2e-3 * k, 0, 0), 1e-3});
+  const core::ClumpTemplate t = core::make_clump_template(rod, 7800.0);
+  core::ParticleStore store;
+  store.add_ball({Vec3(0, 0.5, 0), Vec3::Zero(), Vec3::Zero(), 1e-3, 2600.0});  // a ball first: pebble numbers are not body numbers
+  store.add_clump(t, Vec3(0, 0, 0), Quat::Identity(), 0, Vec3::Zero(), Vec3(0, 10, 0));
+  contact::LinearParams lp;
+  lp.normal_stiffness = 1e5;
+  Simulation<LinearOnly, integrator::VelocityVerlet> sim(std::move(store), linear_table(lp), {});
+  sim.step(1e-6);
+  sim.particles().clumps.body[0].angular_momentum.y() = std::numeric_limits<double>::quiet_NaN();
+  std::string message;
+  try {
+    sim.step(1e-6);
+  } catch (const SimulationError& e) {
+    message = e.what();
+  }
+  MESSAGE(message);
+  CHECK(message.find("clump 0 (pebbles 1 to 5") != std::string::npos);
+  CHECK(message.find("did not converge") != std::string::npos);
 }

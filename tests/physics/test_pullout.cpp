@@ -77,6 +77,12 @@ TEST_CASE("pull-out of a weak interface: peak below rupture and capacity, load b
   MESSAGE("grip work: curve " << r.pullout_work << " J, ledger " << work << " J");
   CHECK(work == approx(r.pullout_work).epsilon(1e-4));  // measured 7e-6 apart
   CHECK(std::abs(r.energy.at("residual").get<double>()) < 0.03 * work);
+  // The onset/release mismatch that closes the ledger: per contact event at most ~2κD² with D
+  // the step's relative displacement (tests/support/transition_bound.hpp), against a stored
+  // ½κδ²; D ≈ v·dt (nanometres) is far below the micrometre overlaps, so (D/δ)² ≪ 1e-3.
+  const double transition = r.energy.at("transition").get<double>();
+  MESSAGE("transition " << transition << " J of " << work << " J of grip work");
+  CHECK(std::abs(transition) < 1e-3 * work);
   const io::Json& fm = r.energy_by_group.at("fiber-matrix");
   CHECK(fm.at("broken").get<double>() + fm.at("softening").get<double>() > 0.0);
   // Same input → same output.

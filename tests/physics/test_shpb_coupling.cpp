@@ -15,6 +15,7 @@
 
 #include "support/approx.hpp"
 #include "support/scenes.hpp"
+#include "support/transition_bound.hpp"
 
 using namespace sfrcdem;
 using namespace sfrcdem::shpb;
@@ -76,6 +77,13 @@ TEST_CASE("a ball squeezed between two bars acts as the spring k/2 between the b
   p2.attach(tra, End::left, Vec3(2 * r, 0, 0), Vec3::UnitX());
   CHECK(p1.plane().normal.x() == 1.0);
   CHECK(p2.plane().normal.x() == -1.0);
+  testing::EngineOnsetCount onsets;  // the ball touching and leaving the platens: they bound E_transition
+  const auto observe = [&] {
+    onsets.platen(p1, sim.particles());
+    onsets.platen(p2, sim.particles());
+    onsets.end_observation(sim.particles(), dt);
+  };
+  observe();
   double source_impulse = 0.0, quiet_impulse = 0.0, worst_identity = 0.0;
   while (inc.time() < t_end - 0.5 * dt) {
     inc.step(dt);
@@ -83,6 +91,7 @@ TEST_CASE("a ball squeezed between two bars acts as the spring k/2 between the b
     source_impulse += dt * inc.end_force(End::left);
     quiet_impulse += dt * tra.end_force(End::right);
     sim.step(dt);
+    observe();
     for (const Platen* pl : {&p1, &p2})
       worst_identity = std::max(worst_identity, std::abs(pl->work() + pl->bar_end_work() + pl->pending_bar_work()));
   }
@@ -116,6 +125,11 @@ TEST_CASE("a ball squeezed between two bars acts as the spring k/2 between the b
   CHECK(std::abs(source - total) <= 1e-6 * source);
   CHECK(std::abs(momentum - source_impulse - quiet_impulse) <= 1e-6 * source_impulse);
   CHECK(std::abs(e.residual()) <= 1e-6 * source);
+  // The term that closes both balances: each onset or release on a platen books at most
+  // 2κ|Δd|² (tests/support/transition_bound.hpp); with no contact starting or ending it is 0.
+  std::printf("ball between bars: transition %.3e J, bound %.3e J (%d onsets/releases, max |dd| %.3e m)\n",
+              e.transition, onsets.bound(), onsets.events(), onsets.largest_increment());
+  CHECK(std::abs(e.transition) <= onsets.bound());
 }
 
 TEST_CASE("a ball striking a platen on a quiet-ended bar is the rigid striker of docs/targets.md §3.2 (damped oscillator)") {
@@ -251,10 +265,13 @@ TEST_CASE("a bonded block between the bars: the SplitHopkinsonBar energy ledger 
   ShpbRunOptions opt;
   opt.print_warnings = false;
   double worst = 0.0;
+  testing::EngineOnsetCount onsets;  // linear parts and platen contacts starting and ending: they bound E_transition
+  onsets.observe_shpb<contact::Linear, contact::LinearParallelBond>(shpb);
   const SplitHopkinsonResult res = shpb.run(
       [&](const SplitHopkinsonBar<Sim>& s) {
         const ShpbEnergy e = s.energy();
         worst = std::max(worst, std::abs(e.residual()));
+        onsets.observe_shpb<contact::Linear, contact::LinearParallelBond>(s);
       },
       opt);
   const ShpbEnergy e = shpb.energy();
@@ -270,5 +287,11 @@ TEST_CASE("a bonded block between the bars: the SplitHopkinsonBar energy ledger 
   CHECK(shpb.dem_steps() < shpb.bar_steps());  // bars alone until the wave arrives and after the window
   CHECK(worst <= 1e-3 * e.input);
   CHECK(std::abs(e.residual()) <= 1e-3 * e.input);
+  // The term that closes the DEM ledger: each onset or release books at most 2κ|Δd|²
+  // (tests/support/transition_bound.hpp).
+  const double transition = shpb.specimen().energy().transition;
+  std::printf("bonded block: transition %.3e J, bound %.3e J (%d onsets/releases, max |dd| %.3e m)\n", transition,
+              onsets.bound(), onsets.events(), onsets.largest_increment());
+  CHECK(std::abs(transition) <= onsets.bound());
   CHECK(shpb.platen_stiffness_usage() <= 1.0);
 }

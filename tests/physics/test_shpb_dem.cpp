@@ -15,6 +15,7 @@
 
 #include "support/approx.hpp"
 #include "support/scenes.hpp"
+#include "support/transition_bound.hpp"
 
 using namespace sfrcdem;
 using namespace sfrcdem::shpb;
@@ -104,10 +105,13 @@ TEST_CASE("T8: elastic bonded lattice in the SHPB: three-wave stress = mean plat
   ShpbRunOptions opt;
   opt.print_warnings = false;
   double last_residual = 0.0, max_residual = 0.0;
+  testing::EngineOnsetCount onsets;  // linear parts and platen contacts starting and ending: they bound E_transition
+  onsets.observe_shpb<contact::Linear, contact::LinearParallelBond>(shpb);
   const SplitHopkinsonResult r = shpb.run(
       [&](const SplitHopkinsonBar<Sim>& x) {
         last_residual = x.energy().residual();
         max_residual = std::max(max_residual, std::abs(last_residual));
+        onsets.observe_shpb<contact::Linear, contact::LinearParallelBond>(x);
       },
       opt);
 
@@ -159,6 +163,12 @@ TEST_CASE("T8: elastic bonded lattice in the SHPB: three-wave stress = mean plat
   CHECK(r.platens.summary.peak_stress == approx(s3.peak_stress).epsilon(0.05));
   CHECK(max_residual <= 1e-6 * e.input);
   CHECK(std::abs(e.residual()) <= 1e-3 * e.input);
+  // The term that closes the DEM ledger: each onset or release books at most 2κ|Δd|²
+  // (tests/support/transition_bound.hpp).
+  const double transition = shpb.specimen().energy().transition;
+  std::printf("T8: transition %.3e J, bound %.3e J (%d onsets/releases, max |dd| %.3e m)\n", transition,
+              onsets.bound(), onsets.events(), onsets.largest_increment());
+  CHECK(std::abs(transition) <= onsets.bound());
   CHECK(shpb.specimen().cracks().size() == 0);
   CHECK(shpb.platen_stiffness_usage() <= 1.0);
   static_assert(std::is_move_constructible_v<SplitHopkinsonBar<Sim>>);

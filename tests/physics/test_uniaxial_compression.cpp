@@ -211,6 +211,18 @@ TEST_CASE("uniaxial: UCS doubles when the bond strengths double, platen forces a
   // The energy ledger closes: what the platens did is in the specimen's terms.
   CHECK(one.energy.boundary_work > 0);
   CHECK(std::abs(one.energy.residual()) < 0.01 * one.energy.boundary_work);
+  // The term that closes the balance, bounded from the physics: an onset or release books at
+  // most 2κD² (tests/support/transition_bound.hpp), about ¼kn·D² on average, against the ½kn·δ²
+  // a loaded contact holds (D the step's relative displacement, δ the overlap): O((D/δ)²) of the
+  // energy that passes through the contacts. Here δ ≈ ε_peak·2r̄ ≈ 2e-3 × 1.2 mm ≈ 2 µm, and
+  // D ≈ v·dt ≈ 5e-9 m even for neighbours moving apart at the full platen speed v = 0.2 m/s
+  // (quasi-statically they do at ε̇·2r̄ ≈ 0.015 m/s), so (D/δ)² ≲ 1e-5; with a few events per
+  // contact, grazing contacts and the stiffer platen contacts, |transition| < 1e-4 of the work.
+  MESSAGE("transition " << one.energy.transition << " / " << two.energy.transition << " J of "
+                        << one.energy.boundary_work << " / " << two.energy.boundary_work << " J put in (dt "
+                        << one.time_step << " / " << two.time_step << " s)");
+  CHECK(std::abs(one.energy.transition) < 1e-4 * one.energy.boundary_work);
+  CHECK(std::abs(two.energy.transition) < 1e-4 * two.energy.boundary_work);
   CHECK(one.energy.broken > 0);
   CHECK(one.energy.local_damping > 0);
 }

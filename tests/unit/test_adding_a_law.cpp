@@ -102,4 +102,5 @@ TEST_CASE("a new law plugs into the engine, the group table and its JSON reader 
   CHECK(e.kinetic == approx(ke0).epsilon(1e-5));                 // elastic
   CHECK(peak == approx(k * v * std::sqrt(m_eff / k)).epsilon(1e-3));  // harmonic peak k·v·√(m*/k)
   CHECK(std::abs(e.residual()) < 1e-5 * ke0);                    // the ledger closes
+  CHECK(e.transition == 0.0);  // NormalSpring books no onset or release term, and no linear contact formed
 }

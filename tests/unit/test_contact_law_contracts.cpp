@@ -414,6 +414,9 @@ TEST_CASE_TEMPLATE("contract: no energy created over a closed load-unload cycle"
       const double residual = r.work - r.stored - r.tally.total();
       CHECK(r.work >= 0.0);
       CHECK(std::abs(residual) <= 1e-9 * r.scale);  // work = stored + dissipated
+      // The gap stays ≤ 0 and the still first step engages the springs at zero overlap: no
+      // spring started or ended with a force, so the term that closes the balance is exactly 0.
+      CHECK(r.tally.transition == 0.0);
       CHECK(r.tally.slip >= 0.0);
       CHECK(r.tally.dashpot >= 0.0);
       CHECK(r.tally.broken >= 0.0);

@@ -6,6 +6,7 @@
 
 #include "support/approx.hpp"
 #include "support/errors.hpp"
+#include "support/transition_bound.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -96,6 +97,7 @@ struct Pair {
   contact::ContactGeometry g;
   double work = 0.0;
   int steps = 0;
+  sfrcdem::testing::OnsetReleaseCount onsets;  ///< of the linear part: bounds tally.transition
 
   explicit Pair(const contact::LinearParallelBondParams& params, double gap = kGap0) : p(params) {
     p.validate("test.");
@@ -108,7 +110,9 @@ struct Pair {
     move(a, x1, w1, kDt);
     move(b, x2, w2, kDt);
     g = geometry(a, b, kDt);
+    const bool was_active = s.linear.active;
     const contact::ContactForce next = LinearParallelBond::force(p, g, s, kDt, tally);
+    onsets.record(was_active, s.linear, g.displacement_increment, p.friction);
     work += -0.5 * (f.force + next.force).dot(g.displacement_increment) -
             0.5 * (f.moment + next.moment).dot(g.rotation_increment);
     f = next;
@@ -204,8 +208,11 @@ TEST_CASE("parallel bond: direct tension breaks at sigma_c A and delta_t, energy
   CHECK(rec.tau == sfrcdem::testing::approx(0.0));
   CHECK(rec.energy == sfrcdem::testing::approx(energy_before).epsilon(5e-3));
   CHECK(pair.s.status == BondStatus::broken_tension);
-  // The ledger closes exactly: the work done on the contact is what the tally took.
+  // The ledger closes exactly: the work done on the contact is what the tally took. The linear
+  // part never touched (the balls only opened), so nothing started or ended: no transition.
   CHECK(pair.work == sfrcdem::testing::approx(pair.tally.total() + pair.energy()).epsilon(1e-10));
+  CHECK(pair.onsets.events() == 0);
+  CHECK(pair.tally.transition == 0.0);
 
   // After the break the contact follows the linear part: apart, so it is given up.
   CHECK_FALSE(LinearParallelBond::keeps_contact(pair.p, pair.g, pair.s));
@@ -390,6 +397,12 @@ TEST_CASE("parallel bond: quasi-static work equals stored plus released energy (
   CHECK(pair.f.force.dot(pair.g.normal) == sfrcdem::testing::approx(pair.s.linear.normal_force));
   for (int j = 1; j <= 200; ++j) pair.step(pair.orbit((k + j) * dphi));
   CHECK(pair.work == sfrcdem::testing::approx(pair.energy() + pair.tally.total()).epsilon(1e-6));
+  // The term that closes that balance: the linear part's onset on the first step, at most
+  // 2κ|Δd|² per onset or release (support/transition_bound.hpp).
+  MESSAGE("quasi-static: transition ", pair.tally.transition, " J, bound ", pair.onsets.bound(), " J (",
+          pair.onsets.events(), " onsets/releases, max |dd| ", pair.onsets.largest_increment(), " m)");
+  CHECK(pair.onsets.events() >= 1);
+  CHECK(std::abs(pair.tally.transition) <= pair.onsets.bound());
   // Pulled apart, the broken contact is given up, where a bond would have held.
   pair.step(Vec3(2 * kR + 1e-6, 0, 0));
   CHECK_FALSE(LinearParallelBond::keeps_contact(pair.p, pair.g, pair.s));
@@ -439,9 +452,17 @@ TEST_CASE("parallel bond: the linear part parts and touches again under an intac
     REQUIRE(pair.bonded());
     REQUIRE(LinearParallelBond::keeps_contact(pair.p, pair.g, pair.s));
     REQUIRE(std::abs(pair.work - pair.energy() - pair.tally.total()) <= 1e-6 * std::abs(pair.work) + 1e-15);
+    REQUIRE(std::abs(pair.tally.transition) <= pair.onsets.bound());
     transition_seen = std::max(transition_seen, std::abs(pair.tally.transition));
   }
   CHECK(transition_seen > 0.0);  // the linear part did start and end
+  // ... and each start or end books at most 2κ|Δd|² (support/transition_bound.hpp), so the term
+  // that closes the balance cannot hide a wrong amount.
+  MESSAGE("parting linear part: transition ", pair.tally.transition, " J (largest seen ", transition_seen,
+          " J), bound ", pair.onsets.bound(), " J (", pair.onsets.events(), " onsets/releases, max |dd| ",
+          pair.onsets.largest_increment(), " m)");
+  CHECK(pair.onsets.events() >= 4);
+  CHECK(std::abs(pair.tally.transition) <= pair.onsets.bound());
   CHECK(pair.tally.dashpot > 0.0);
 }
 

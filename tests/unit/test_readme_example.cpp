@@ -3,6 +3,8 @@
 
 #include <sfrcdem/sfrcdem.hpp>
 
+#include "support/transition_bound.hpp"
+
 using namespace sfrcdem;
 
 TEST_CASE("README example: ten balls dropped on a floor; the ledger closes") {
@@ -25,8 +27,24 @@ TEST_CASE("README example: ten balls dropped on a floor; the ledger closes") {
   Simulation<ContactLaws<contact::Linear>, integrator::VelocityVerlet, boundary::Gravity, Floor> sim(
       std::move(balls), std::move(groups), integrator::VelocityVerlet{}, boundary::Gravity{},
       Floor(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, law, "floor"));
-  sim.run(20000, 1e-6);
+  // (The README runs sim.run(20000, 1e-6); the same run, observed.)
+  testing::EngineOnsetCount onsets;  // balls touching and parting: they bound E_transition
+  const auto observe = [&](const auto& s) {
+    const Floor& floor = s.template boundary<Floor>();
+    onsets.contacts<contact::Linear>(s);
+    onsets.wall(floor.name(), floor.shape(), law, floor.velocity(), s.particles());
+    onsets.end_observation(s.particles(), 1e-6);
+  };
+  observe(sim);
+  sim.run(20000, 1e-6, observe);
   const auto e = sim.energy();
   CHECK(e.body_work > 0);
   CHECK(std::abs(e.residual()) < 1e-3 * e.input());
+  // The term that closes the balance: each onset or release books at most 2κ|Δd|²
+  // (tests/support/transition_bound.hpp).
+  MESSAGE("README: transition " << e.transition << " J, bound " << onsets.bound() << " J (" << onsets.events()
+                                << " onsets/releases, max |dd| " << onsets.largest_increment() << " m) of "
+                                << e.input() << " J put in");
+  CHECK(onsets.events() >= 2);
+  CHECK(std::abs(e.transition) <= onsets.bound());
 }

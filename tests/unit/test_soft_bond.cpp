@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include "support/approx.hpp"
+#include "support/transition_bound.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -100,6 +101,9 @@ struct Pair {
   contact::ContactGeometry g;
   double work = 0.0;  ///< done on the contact by the two balls (trapezoidal) [J]
   int steps = 0;
+  /// Onsets and releases of the unbonded springs: they bound tally.transition. (A bonded step
+  /// books none; its removal hands the springs over as `broken`, so it is not counted.)
+  sfrcdem::testing::OnsetReleaseCount onsets;
 
   explicit Pair(const typename Law::Params& params, double gap = kGap0, bool bond = true) : p(params) {
     p.validate("test.");
@@ -113,7 +117,9 @@ struct Pair {
     move(a, x1, w1, kDt);
     move(b, x2, w2, kDt);
     g = geometry(a, b, kDt);
+    const bool was_bonded = Law::is_bonded(s), was_active = s.linear.active;
     const contact::ContactForce next = Law::force(p, g, s, kDt, tally);
+    if (!was_bonded) onsets.record(was_active, s.linear, g.displacement_increment, p.friction);
     work += -0.5 * (f.force + next.force).dot(g.displacement_increment) -
             0.5 * (f.moment + next.moment).dot(g.rotation_increment);
     f = next;
@@ -246,6 +252,7 @@ TEST_CASE("soft bond: monotonic tension follows the envelope to removal at u_cri
   CHECK(pair.tally.broken == sfrcdem::testing::approx(released).epsilon(1e-2));
   CHECK(pair.tally.softening == sfrcdem::testing::approx(1.0158e-5 - released).epsilon(1e-2));
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
+  CHECK(pair.tally.transition == 0.0);  // bonded to removal, then apart: no spring started or ended
   CHECK(pair.s.last_break.mode == BreakMode::softening_exhausted);
   CHECK(contact::is_tensile(pair.s.last_break.mode));
   CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(0.2 * kSigmaC));
@@ -284,6 +291,7 @@ TEST_CASE("soft bond: unloading and reloading in softening follow the secant (do
   CHECK(-pair.f.force.x() == sfrcdem::testing::approx(envelope_force((n_peak + 1000) * du)).epsilon(1e-2));
   CHECK(pair.tally.softening > softening_at_peak);
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
+  CHECK(pair.tally.transition == 0.0);  // bonded throughout: the bond's springs never start or end
   CHECK(pair.bonded());
 }
 
@@ -313,6 +321,7 @@ TEST_CASE("soft bond: bending drives the softening through the elongation beta R
   CHECK(pair.s.last_break.mode == BreakMode::softening_exhausted);
   CHECK(pair.tally.softening > 0.0);
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
+  CHECK(pair.tally.transition == 0.0);  // bonded to removal, apart after it
 }
 
 TEST_CASE("soft bond: shear failure at c A, no softening branch (docs/model.md §3.6.6)") {
@@ -370,6 +379,10 @@ TEST_CASE("soft bond: after debonding the contact slides at mu N and dissipates 
   MESSAGE("pull-out: slip energy ", pair.tally.slip - slip_before, " J for mu N s = ", mu_n * s_total, " J");
   CHECK(pair.tally.slip - slip_before == sfrcdem::testing::approx(mu_n * s_total).epsilon(1e-3));
   CHECK(std::abs(pair.residual()) <= 1e-6 * pair.work);
+  // Removed while pressed together: the springs are handed over engaged (booked as `broken`)
+  // and stay engaged while sliding, so nothing starts or ends.
+  CHECK(pair.onsets.events() == 0);
+  CHECK(pair.tally.transition == 0.0);
   CHECK(SoftBond::strain_energy(pair.p, pair.s) ==
         sfrcdem::testing::approx(0.5 * normal_load * normal_load / (kKn * kA) + 0.5 * mu_n * mu_n / (kKs * kA)).epsilon(2e-5));
 }
@@ -402,6 +415,12 @@ TEST_CASE("soft bond: optional moment resistance of the unbonded contact") {
     CHECK(pair.s.twisting_slip);
     CHECK(pair.tally.slip > 0.0);
     CHECK(std::abs(pair.residual()) <= 1e-6 * pair.work);
+    // One onset (the first closing step; the moment springs start from zero and book none),
+    // no release: at most 2κ|Δd|² (support/transition_bound.hpp).
+    MESSAGE("moment resistance: transition ", pair.tally.transition, " J, bound ", pair.onsets.bound(), " J (",
+            pair.onsets.events(), " onsets/releases)");
+    CHECK(pair.onsets.events() == 1);
+    CHECK(std::abs(pair.tally.transition) <= pair.onsets.bound());
     CHECK(SoftBond::stiffness(pair.p, pair.s).rotational > 0.0);
   }
 }
@@ -419,6 +438,7 @@ TEST_CASE("soft bond: a bonded contact lives whatever the gap; the break record 
   pair.stretch_to(3e-6);
   CHECK_FALSE(pair.s.last_break.pending);
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
+  CHECK(pair.tally.transition == 0.0);  // removed apart, and apart since: no spring started or ended
 }
 
 TEST_CASE("soft bond: after removal the unbonded contact closes and parts again; the ledger closes") {
@@ -429,15 +449,29 @@ TEST_CASE("soft bond: after removal the unbonded contact closes and parts again;
   while (pair.bonded()) pair.stretch_to(u += 2e-10, 0.0);  // to removal, apart
   CHECK_FALSE(SoftBond::keeps_contact(pair.p, pair.g, pair.s));
   // Pushed back into contact and out again, twice: onset and release are booked each time.
+  // The term that closes the balance is bounded after every step: each onset or release books
+  // at most 2κ|Δd|² (support/transition_bound.hpp), so it cannot hide a wrong amount. (Over a
+  // whole cycle the onset and release terms of this symmetric path nearly cancel.)
+  double transition_seen = 0.0;
+  const auto stretch_to = [&](double to) {
+    pair.stretch_to(to, 0.0);
+    REQUIRE(std::abs(pair.tally.transition) <= pair.onsets.bound());
+    transition_seen = std::max(transition_seen, std::abs(pair.tally.transition));
+  };
   for (int cycle = 0; cycle < 2; ++cycle) {
-    for (int k = 0; k < 3000; ++k) pair.stretch_to(u -= 1e-9, 0.0);
+    for (int k = 0; k < 3000; ++k) stretch_to(u -= 1e-9);
     CHECK(SoftBond::keeps_contact(pair.p, pair.g, pair.s));
     CHECK(pair.f.force.x() > 0.0);  // compression only
-    for (int k = 0; k < 3000; ++k) pair.stretch_to(u += 1e-9, 0.0);
+    for (int k = 0; k < 3000; ++k) stretch_to(u += 1e-9);
     CHECK(pair.f.force.norm() == 0.0);
   }
   CHECK(pair.tally.transition != 0.0);
   CHECK(std::abs(pair.residual()) <= 1e-9 * std::abs(pair.work));
+  MESSAGE("close and part twice: transition ", pair.tally.transition, " J (largest seen ", transition_seen,
+          " J), bound ", pair.onsets.bound(), " J (", pair.onsets.events(), " onsets/releases, max |dd| ",
+          pair.onsets.largest_increment(), " m)");
+  CHECK(pair.onsets.events() == 4);
+  CHECK(std::abs(pair.tally.transition) <= pair.onsets.bound());
 }
 
 TEST_CASE("soft bond: a rigidly rotated pair keeps its loads and its damage, also while softening") {

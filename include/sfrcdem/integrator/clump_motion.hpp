@@ -8,6 +8,25 @@
 
 namespace sfrcdem::integrator::clump_motion {
 
+/// Runs `rotate` (a rotation step of body b); a solve that fails is rethrown naming the body,
+/// its pebbles, mass, inertia and spin, so that a user can find it in the specimen.
+template <class Rotate>
+void rotate_naming_failure(const core::ClumpStore& c, std::size_t b, Rotate&& rotate) {
+  try {
+    rotate();
+  } catch (const SimulationError& e) {
+    const core::RigidBody& rb = c.body[b];
+    const Vec3& inertia = rb.principal_inertia;
+    throw SimulationError("clump " + std::to_string(b) + " (pebbles " + std::to_string(c.first_pebble[b]) + " to " +
+                          std::to_string(c.first_pebble[b] + c.pebble_count[b] - 1) + ", mass " +
+                          detail::format_value(rb.mass) + " kg, principal inertia " + detail::format_value(inertia.x()) +
+                          ", " + detail::format_value(inertia.y()) + ", " + detail::format_value(inertia.z()) +
+                          " kg m^2, at " + detail::format_value(rb.position.x()) + ", " +
+                          detail::format_value(rb.position.y()) + ", " + detail::format_value(rb.position.z()) +
+                          " m, |L| " + detail::format_value(rb.angular_momentum.norm()) + " kg m^2/s): " + e.what());
+  }
+}
+
 inline void place_pebbles(core::ParticleStore& p, bool positions) {
   core::ClumpStore& c = p.clumps;
   for (std::size_t b = 0; b < c.size(); ++b) {
@@ -57,7 +76,7 @@ inline void verlet_first_half(core::ParticleStore& p, double dt) {
       rotate_by_angular_velocity(rb.orientation, rb.angular_velocity, dt);
     } else {
       rb.velocity += 0.5 * dt * c.force[b] / rb.mass;
-      rotate_first_half(rb, c.moment[b], dt);
+      rotate_naming_failure(c, b, [&] { rotate_first_half(rb, c.moment[b], dt); });
     }
     rb.position += dt * rb.velocity;
   }
@@ -105,7 +124,7 @@ inline double damped_kick(core::ParticleStore& p, double dt, double alpha) {
       md[k] = -alpha * std::abs(m[k]) * (w_hat[k] > 0 ? 1.0 : (w_hat[k] < 0 ? -1.0 : 0.0));
     }
     rb.velocity += dt * (f + fd) / rb.mass;
-    leapfrog_rotate(rb, m + md, dt);
+    rotate_naming_failure(c, b, [&] { leapfrog_rotate(rb, m + md, dt); });
     dissipated -= (fd.dot(rb.velocity) + md.dot(rb.angular_velocity)) * dt;
   }
   place_pebbles(p, false);
@@ -125,7 +144,7 @@ inline void leapfrog_start(core::ParticleStore& p, double dt) {
     }
     rb.velocity += 0.5 * dt * c.force[b] / rb.mass;
     rb.angular_momentum = leapfrog_initial_momentum(rb.angular_momentum, c.moment[b], dt);
-    leapfrog_rotate(rb, c.moment[b], dt);
+    rotate_naming_failure(c, b, [&] { leapfrog_rotate(rb, c.moment[b], dt); });
   }
   place_pebbles(p, false);
 }

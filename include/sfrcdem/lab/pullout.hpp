@@ -572,11 +572,13 @@ inline PullOutResult run_pullout(const PullOutSpecimen& ps, const PullOutParams&
                                  {"slip", g.dissipated.slip},
                                  {"dashpot", g.dissipated.dashpot},
                                  {"softening", g.dissipated.softening},
-                                 {"broken", g.dissipated.broken}};
+                                 {"broken", g.dissipated.broken},
+                                 {"transition", g.dissipated.transition}};
   r.energy = {{"kinetic", e.kinetic},           {"strain", e.strain},
               {"slip", e.slip},                 {"dashpot", e.dashpot},
               {"softening", e.softening},       {"broken", e.broken},
-              {"local_damping", e.local_damping}, {"boundary_work", e.boundary_work},
+              {"transition", e.transition},     {"local_damping", e.local_damping},
+              {"boundary_work", e.boundary_work},
               {"grip_work", work},              {"residual", e.residual()}};
   r.particles = p.size();
   r.matrix_deleted = ps.matrix_deleted, r.matrix_fixed = ps.matrix_fixed;
