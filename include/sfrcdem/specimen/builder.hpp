@@ -52,8 +52,9 @@
 // every loop runs in a fixed order, so the same spec gives the same specimen bit for bit.
 //
 // The builder's parts (namespace builder_detail) are headers of their own: domain.hpp (the mould),
-// sphere_grid.hpp, convex_separation.hpp, inclusions.hpp, free_space.hpp, static_packer.hpp and
-// dem_run.hpp; this one keeps the steps.
+// sphere_grid.hpp, convex_separation.hpp, inclusions.hpp, inclusion_index.hpp (where the placed
+// inclusions are), aggregate_sizes.hpp (step 1's size list), free_space.hpp, static_packer.hpp,
+// dem_run.hpp, grouping.hpp (step 7) and aggregate_report.hpp; this one keeps the steps.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -76,13 +77,17 @@
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/integrator/central_difference.hpp"
 #include "sfrcdem/simulation.hpp"
+#include "sfrcdem/specimen/aggregate_report.hpp"
 #include "sfrcdem/specimen/aggregate_shape.hpp"
+#include "sfrcdem/specimen/aggregate_sizes.hpp"
 #include "sfrcdem/specimen/convex_separation.hpp"
 #include "sfrcdem/specimen/dem_run.hpp"
 #include "sfrcdem/specimen/domain.hpp"
 #include "sfrcdem/specimen/fiber.hpp"
 #include "sfrcdem/specimen/free_space.hpp"
 #include "sfrcdem/specimen/gradation.hpp"
+#include "sfrcdem/specimen/grouping.hpp"
+#include "sfrcdem/specimen/inclusion_index.hpp"
 #include "sfrcdem/specimen/inclusions.hpp"
 #include "sfrcdem/specimen/pebble_fill.hpp"
 #include "sfrcdem/specimen/random.hpp"
@@ -144,22 +149,10 @@ class SpecimenBuilder {
       for (std::size_t k = 0; k < templates_->size(); ++k) {
         const Polyhedron& poly = (*templates_)[k].polyhedron();
         const PebbleFill fill = fill_with_pebbles(poly, spec_.aggregate.pebble_fill);
-        builder_detail::UnitAggregate u;
-        u.shape = builder_detail::convex_shape(poly);
-        u.clump = principal_clump(fill);
-        u.union_volume = fill.properties.volume;
-        u.polyhedron_volume = poly.volume();
-        u.inscribed = -poly.max_plane_distance(poly.centroid());
-        u.protrusion = std::max(0.0, fill.max_protrusion);
-        // How far the surface reaches outside the pebbles (the deepest scallop) and the margin of
-        // each pebble that covers it, from samples on every face (corners and edges included).
-        u.pebble_margin = builder_detail::pebble_margins(poly, fill.pebbles, u.surface_gap);
+        builder_detail::UnitAggregate u = builder_detail::make_unit_aggregate(poly, fill);
         if (options_.progress)
           std::fprintf(stderr, "  template %zu: surface gap %.4g, protrusion %.4g, inscribed %.4g of D\n", k,
                        u.surface_gap, u.protrusion, u.inscribed);
-        u.pebble_count = fill.pebbles.size();
-        u.volume_ratio = fill.volume_ratio;
-        for (const Sphere& s : fill.pebbles) u.reach = std::max(u.reach, (s.center - poly.centroid()).norm() + s.radius);
         units_.push_back(std::move(u));
       }
     }
@@ -176,42 +169,7 @@ class SpecimenBuilder {
     if (units_.empty()) prepare_templates();
     const Gradation gradation(spec_.aggregate.sieve_curve, "aggregate.sieve_curve.");
     Rng rng(derive_seed(spec_.seed, kAggregateStream));
-    std::vector<AggregatePlacement> list = templates_->draw_for_volume(rng, gradation, target);
-    // The templates' union volumes differ from the mean the sizes were drawn for: correct the
-    // total with aggregates of the finest class, sized so as not to overshoot, until the
-    // remainder is below half the smallest aggregate (then the closer of stopping or one more).
-    auto union_volume = [&](const AggregatePlacement& a) {
-      return units_[a.template_index].union_volume * a.sieve_size * a.sieve_size * a.sieve_size;
-    };
-    double total = 0.0;
-    for (const AggregatePlacement& a : list) total += union_volume(a);
-    const double d_min = gradation.min_size();
-    const double fine_fraction = gradation.mass_fraction_below(spec_.aggregate.sieve_curve[1].size);
-    while (total > target && !list.empty()) {  // too much: drop the smallest while that is closer
-      const double v = union_volume(list.back());
-      if (std::abs(total - v - target) >= std::abs(total - target)) break;
-      total -= v;
-      list.pop_back();
-    }
-    for (int guard = 0; total < target && guard < 100000; ++guard) {
-      AggregatePlacement a = templates_->draw(rng, d_min);
-      const double unit = units_[a.template_index].union_volume;
-      const double d_drawn = gradation.size_at_mass_fraction(uniform01(rng) * fine_fraction);
-      const double d_fit = std::cbrt((target - total) / unit);
-      if (d_fit < d_min) {  // the remainder is smaller than any aggregate
-        if (target - total > 0.5 * unit * d_min * d_min * d_min) {
-          a.sieve_size = d_min;
-          list.push_back(a);
-          total += union_volume(a);
-        }
-        break;
-      }
-      a.sieve_size = std::min(d_drawn, d_fit);
-      list.push_back(a);
-      total += union_volume(a);
-    }
-    std::stable_sort(list.begin(), list.end(),
-                     [](const AggregatePlacement& x, const AggregatePlacement& y) { return x.sieve_size > y.sieve_size; });
+    std::vector<AggregatePlacement> list = aggregate_sizes(*templates_, units_, gradation, target, rng);
     // Compaction (aggregate.placement_scale < 1): placed at the reduced size, grown afterwards.
     const double s_a = spec_.aggregate.placement_scale;
     std::vector<double> full_size;
@@ -235,7 +193,7 @@ class SpecimenBuilder {
     FreeSpace free(box, h);
     // Fibre balls (placed first) are taken space too; a centroid needs its inscribed radius from
     // them, so they enter with their radius less the gap that may_fit adds for aggregates.
-    for (const Vec3& c : fiber_balls_)
+    for (const Vec3& c : index_.fiber_balls())
       free.add_ball(c, spec_.fiber.ball_radius - gap, list.front().sieve_size * inscribed_max + gap);
     double placed_volume = 0.0;
     const long long cheap_cap = 1000LL * spec_.aggregate.max_attempts;
@@ -255,7 +213,7 @@ class SpecimenBuilder {
         }
         ++attempt;
         Aggregate g = make_aggregate(u, c);
-        if (!inside_mould(g)) continue;
+        if (!inside_mould(domain_, g)) continue;
         const bool blocked = grid.any(g.shape.center, g.reach + gap, [&](std::uint32_t id) {
           const Aggregate& o = aggregates_[id];
           if ((o.shape.center - g.shape.center).norm() >= o.reach + g.reach + gap) return false;
@@ -264,7 +222,8 @@ class SpecimenBuilder {
           const double t = a.sieve_size * u.protrusion + o.placement.sieve_size * units_[o.placement.template_index].protrusion;
           return gap < t + 1e-12 && pebbles_touch(g, o);
         });
-        if (blocked || !clear_of_fibers(g, u, c)) continue;
+        if (blocked || !index_.clear_of_fibers(g, (*templates_)[c.template_index].polyhedron(), c, c.sieve_size * u.protrusion))
+          continue;
         grid.insert(static_cast<std::uint32_t>(aggregates_.size()), g.shape.center, g.reach);
         // Later aggregates are no larger, so their clearance is at most this reach.
         free.add((*templates_)[c.template_index].polyhedron(), c, a.sieve_size * u.shape.bounding_radius,
@@ -379,14 +338,14 @@ class SpecimenBuilder {
     const EquilibrationSpec& e = spec_.equilibration;
     const double tol = e.fiber_overlap_tolerance * f.ball_radius;
     rebuild_inclusion_grids();
-    if (!fibers_.empty() && e.settle_max_steps > 0 && max_fiber_overlap() > tol) {
-      core::ParticleStore store = make_store(false);
+    if (!fibers_.empty() && e.settle_max_steps > 0 && index_.max_fiber_overlap() > tol) {
+      core::ParticleStore store = inclusion_store(aggregates_, units_, fibers_, fiber_template_, spec_, nullptr);
       const DemOutcome out = run_dem(std::move(store), domain_, e, static_cast<std::uint64_t>(e.settle_max_steps),
-                                     first_time_step(), [&](const auto& sim, const ForceBalance&) {
+                                     first_time_step(spec_), [&](const auto& sim, const ForceBalance&) {
                                        return max_fiber_contact_overlap(sim) <= tol;
                                      });
       report_.settle_steps = out.steps;
-      read_back(out.store, false);
+      read_inclusion_store(out.store, units_, fiber_template_, aggregates_, fibers_, nullptr);
       progress("settled aggregates and fibres in " + std::to_string(out.steps) + " steps");
     }
     // Fibres that still overlap an aggregate or another fibre, or sit inside an aggregate, go;
@@ -396,10 +355,10 @@ class SpecimenBuilder {
     const double r = f.ball_radius;
     for (std::size_t k = 0; k < fibers_.size(); ++k) {
       for (const Vec3& c : fibers_[k].balls) {
-        const bool bad = ball_in_aggregate(c) || pebble_overlap(c, r) > tol ||
-                         fiber_grid_.any(c, r, [&](std::uint32_t id) {
-                           const std::uint32_t o = fiber_owner_[id];
-                           return o < k && keep[o] && 2.0 * r - (c - fiber_balls_[id]).norm() > tol;
+        const bool bad = index_.in_aggregate(c) || index_.pebble_overlap(c, r) > tol ||
+                         index_.any_fiber_ball(c, r, [&](std::uint32_t id) {
+                           const std::uint32_t o = index_.fiber_owner()[id];
+                           return o < k && keep[o] && 2.0 * r - (c - index_.fiber_balls()[id]).norm() > tol;
                          });
         if (bad) {
           keep[k] = 0;
@@ -454,7 +413,7 @@ class SpecimenBuilder {
       Vec3 c;
       for (int attempt = 0;; ++attempt) {
         c = domain_.sample(rng, s0 * ri);
-        if (!ball_in_aggregate(c) && !inside_fiber_ball(c)) break;
+        if (!index_.in_aggregate(c) && !index_.in_fiber_ball(c)) break;
         if (attempt > 100000) throw SimulationError("matrix: no free place for a matrix ball (the inclusions fill the mould)");
       }
       x.push_back(c);
@@ -529,11 +488,11 @@ class SpecimenBuilder {
     const EquilibrationSpec& e = spec_.equilibration;
     report_.unbalanced_force_ratio_target = e.unbalanced_force_ratio;
     if (!matrix_.empty() && e.max_steps > 0) {
-      core::ParticleStore store = make_store(true);
+      core::ParticleStore store = inclusion_store(aggregates_, units_, fibers_, fiber_template_, spec_, &matrix_);
       std::uint64_t last = 0;
       const auto t_run = now();
       const DemOutcome out = run_dem(std::move(store), domain_, e, static_cast<std::uint64_t>(e.max_steps),
-                                     first_time_step(), [&](const auto& sim, const ForceBalance& b) {
+                                     first_time_step(spec_), [&](const auto& sim, const ForceBalance& b) {
                                        if (options_.progress && sim.step_count() - last >= 2000) {
                                          last = sim.step_count();
                                          std::fprintf(stderr, "  equilibration: step %llu, ratio %.3g, %.1f s\n",
@@ -546,7 +505,7 @@ class SpecimenBuilder {
       report_.unbalanced_force_ratio = out.balance.ratio;
       report_.mean_stress = out.balance.mean_stress;
       report_.equilibrium_reached = out.balance.ratio < e.unbalanced_force_ratio;
-      read_back(out.store, true);
+      read_inclusion_store(out.store, units_, fiber_template_, aggregates_, fibers_, &matrix_);
       progress("equilibrated in " + std::to_string(out.steps) + " steps, ratio " +
                detail::format_value(out.balance.ratio));
     }
@@ -554,7 +513,7 @@ class SpecimenBuilder {
     rebuild_inclusion_grids();
     std::vector<Sphere> kept;
     for (const Sphere& s : matrix_) {
-      if (ball_in_aggregate(s.center) || inside_fiber_ball(s.center)) ++report_.matrix_balls_deleted;
+      if (index_.in_aggregate(s.center) || index_.in_fiber_ball(s.center)) ++report_.matrix_balls_deleted;
       else kept.push_back(s);
     }
     matrix_ = std::move(kept);
@@ -600,16 +559,11 @@ class SpecimenBuilder {
     for (std::size_t k = fiber_clumps.size(); k-- > 0;) p.dissolve_clump(fiber_clumps[k], f.density);
     // Step 5: each matrix ball a body of its own.
     for (const Sphere& m : matrix_) {
-      core::BallSpec b;
-      b.position = m.center;
-      b.radius = m.radius;
-      b.density = spec_.matrix.density;
-      b.phase = kMatrixPhase;
-      p.add_ball(b);
+      p.add_ball(builder_detail::matrix_ball(m, spec_.matrix.density));
       s.body.push_back(label++), s.fiber.push_back(-1);
     }
     // Step 7: bonds and contacts by group.
-    group(s);
+    group_specimen(s, domain_.box(), report_);
     stage("grouping", t0);
     fill_report(s);
     s.report = report_;
@@ -629,43 +583,6 @@ class SpecimenBuilder {
     if (options_.progress) std::fprintf(stderr, "build_specimen: %s\n", what.c_str());
   }
 
-  // ---- inclusion tests ----------------------------------------------------------------------------
-
-  bool inside_mould(const Aggregate& g) const {
-    if (domain_.contains(g.shape.center, g.reach)) return true;
-    for (const Vec3& v : g.shape.vertices)
-      if (!domain_.contains_point(v)) return false;
-    for (const Sphere& s : g.pebbles)
-      if (!domain_.contains(s.center, s.radius)) return false;
-    return true;
-  }
-  static bool pebbles_touch(const Aggregate& a, const Aggregate& b) {
-    for (const Sphere& p : a.pebbles) {
-      if ((p.center - b.shape.center).norm() > p.radius + b.reach) continue;
-      for (const Sphere& q : b.pebbles)
-        if ((p.center - q.center).norm() < p.radius + q.radius) return true;
-    }
-    return false;
-  }
-
-  /// No fibre ball within r_f + protrusion of the aggregate's polyhedron, so no pebble touches a
-  /// fibre (fibres placed first).
-  bool clear_of_fibers(const Aggregate& g, const builder_detail::UnitAggregate& u, const AggregatePlacement& a) const {
-    if (fiber_balls_.empty()) return true;
-    const double r = spec_.fiber.ball_radius, need = r + a.sieve_size * u.protrusion;
-    const Polyhedron& unit = (*templates_)[a.template_index].polyhedron();
-    const Mat3 rt = a.orientation.toRotationMatrix().transpose();
-    return !fiber_grid_.any(g.shape.center, g.reach + need, [&](std::uint32_t id) {
-      const Vec3& x = fiber_balls_[id];
-      if ((x - g.shape.center).norm() >= g.reach + need) return false;
-      const double plane = g.shape.max_plane_distance(x);  // ≤ the distance to the polyhedron
-      if (plane >= need) return false;
-      if (plane < 0) return true;
-      return a.sieve_size * unit.signed_distance(rt * (x - a.position) / a.sieve_size) < need;
-    });
-  }
-
-  /// Grids of the current aggregates (bounding spheres), their pebbles, and the fibre balls.
   /// The fibres' poses from a packer whose bodies are the aggregates, then the fibres.
   template <class Packer>
   void fibers_from_packer(const Packer& packer) {
@@ -680,82 +597,8 @@ class SpecimenBuilder {
   }
 
   void rebuild_inclusion_grids() {
-    const Eigen::AlignedBox3d box = domain_.box();
-    double reach = 1e-6, pebble = 1e-6;
-    for (const Aggregate& g : aggregates_) {
-      reach = std::max(reach, g.reach);
-      for (const Sphere& s : g.pebbles) pebble = std::max(pebble, s.radius);
-    }
-    aggregate_grid_.reset(box, reach);
-    const double small = std::max({spec_.matrix.max_radius, spec_.fiber.ball_radius, 0.25 * pebble});
-    pebble_grid_.reset(box, 2.0 * small);
-    fiber_grid_.reset(box, 2.0 * std::max(spec_.fiber.ball_radius, spec_.matrix.max_radius));
-    pebbles_.clear();
-    for (std::size_t k = 0; k < aggregates_.size(); ++k) {
-      const Aggregate& g = aggregates_[k];
-      aggregate_grid_.insert(static_cast<std::uint32_t>(k), g.shape.center, g.reach);
-      for (const Sphere& s : g.pebbles) {
-        pebble_grid_.insert(static_cast<std::uint32_t>(pebbles_.size()), s.center, s.radius);
-        pebbles_.push_back(s);
-      }
-    }
-    fiber_balls_.clear();
-    fiber_owner_.clear();
-    for (std::size_t k = 0; k < fibers_.size(); ++k) insert_fiber_balls(k);
+    index_.rebuild(domain_.box(), aggregates_, fibers_, spec_.fiber.ball_radius, spec_.matrix.max_radius);
   }
-  void insert_fiber_balls(std::size_t k) {
-    for (const Vec3& c : fibers_[k].balls) {
-      fiber_grid_.insert(static_cast<std::uint32_t>(fiber_balls_.size()), c, spec_.fiber.ball_radius);
-      fiber_balls_.push_back(c);
-      fiber_owner_.push_back(static_cast<std::uint32_t>(k));
-    }
-  }
-  /// Centre inside an aggregate polyhedron.
-  bool ball_in_aggregate(const Vec3& c) const {
-    return aggregate_grid_.any(c, 0.0, [&](std::uint32_t id) {
-      const Aggregate& g = aggregates_[id];
-      return (c - g.shape.center).norm() < g.shape.bounding_radius && g.shape.max_plane_distance(c) < 0.0;
-    });
-  }
-  /// Deepest overlap of the ball (c, r) with an aggregate pebble [m] (≤ 0: none).
-  double pebble_overlap(const Vec3& c, double r) const {
-    double worst = -std::numeric_limits<double>::infinity();
-    pebble_grid_.each(c, r, [&](std::uint32_t id) {
-      worst = std::max(worst, r + pebbles_[id].radius - (c - pebbles_[id].center).norm());
-    });
-    return worst;
-  }
-  bool inside_fiber_ball(const Vec3& c) const {
-    const double r = spec_.fiber.ball_radius;
-    return fiber_grid_.any(c, r, [&](std::uint32_t id) { return (c - fiber_balls_[id]).norm() < r; });
-  }
-  /// Largest overlap of any fibre ball with an aggregate pebble or a ball of another fibre [m].
-  double max_fiber_overlap() const {
-    double worst = 0.0;
-    const double r = spec_.fiber.ball_radius;
-    for (std::size_t b = 0; b < fiber_balls_.size(); ++b) {
-      const Vec3& c = fiber_balls_[b];
-      worst = std::max(worst, pebble_overlap(c, r));
-      fiber_grid_.each(c, r, [&](std::uint32_t id) {
-        if (fiber_owner_[id] != fiber_owner_[b]) worst = std::max(worst, 2.0 * r - (c - fiber_balls_[id]).norm());
-      });
-    }
-    return worst;
-  }
-  /// Largest overlap of a fibre ball with anything in a DEM run's contacts [m].
-  template <class Sim>
-  static double max_fiber_contact_overlap(const Sim& sim) {
-    const core::ParticleStore& p = sim.particles();
-    const auto& cl = sim.template contacts<contact::Linear>();
-    double worst = 0.0;
-    for (std::size_t c = 0; c < cl.size(); ++c) {
-      const std::uint32_t i = cl.i[c], j = cl.j[c];
-      if (p.phase[i] != kFiberPhase && p.phase[j] != kFiberPhase) continue;
-      worst = std::max(worst, p.radius[i] + p.radius[j] - (p.position(i) - p.position(j)).norm());
-    }
-    return worst;
-  }
-
   // ---- fibres ------------------------------------------------------------------------------------
 
   /// Ball centres of the fibre template in its frame, relative to the clump's centre of mass
@@ -785,8 +628,8 @@ class SpecimenBuilder {
         bool ok = true;
         for (const Vec3& o : offsets) {
           const Vec3 c = x + o;
-          if (!domain_.contains(c, r) || ball_in_aggregate(c) || pebble_overlap(c, r) > max_overlap ||
-              fiber_grid_.any(c, r, [&](std::uint32_t id) { return 2.0 * r - (c - fiber_balls_[id]).norm() > max_overlap; })) {
+          if (!domain_.contains(c, r) || index_.in_aggregate(c) || index_.pebble_overlap(c, r) > max_overlap ||
+              index_.any_fiber_ball(c, r, [&](std::uint32_t id) { return 2.0 * r - (c - index_.fiber_balls()[id]).norm() > max_overlap; })) {
             ok = false;
             break;
           }
@@ -796,7 +639,7 @@ class SpecimenBuilder {
         fib.balls.clear();
         for (const Vec3& o : offsets) fib.balls.push_back(x + o);
         fibers_.push_back(fib);
-        insert_fiber_balls(fibers_.size() - 1);
+        index_.add_fiber(fibers_.size() - 1, fibers_.back());
         done = true;
       }
       if (!done) {
@@ -808,66 +651,6 @@ class SpecimenBuilder {
     }
   }
 
-  // ---- DEM stores --------------------------------------------------------------------------------
-
-  /// Aggregates and fibres as clumps (in builder order), then the matrix balls if asked.
-  core::ParticleStore make_store(bool with_matrix) const {
-    core::ParticleStore p;
-    for (const Aggregate& g : aggregates_) {
-      const builder_detail::UnitAggregate& u = units_[g.placement.template_index];
-      p.add_clump(builder_detail::aggregate_clump_template(u, g.placement.sieve_size, spec_.aggregate.density),
-                  builder_detail::clump_position(u, g.placement), builder_detail::clump_orientation(u, g.placement),
-                  kAggregatePhase);
-    }
-    for (const Fiber& f : fibers_) p.add_clump(fiber_template_, f.position, f.rotation, kFiberPhase);
-    if (with_matrix)
-      for (const Sphere& m : matrix_) {
-        core::BallSpec b;
-        b.position = m.center;
-        b.radius = m.radius;
-        b.density = spec_.matrix.density;
-        b.phase = kMatrixPhase;
-        p.add_ball(b);
-      }
-    return p;
-  }
-
-  /// Poses of the clumps (and matrix positions) back from a DEM store made by make_store.
-  void read_back(const core::ParticleStore& p, bool with_matrix) {
-    const core::ClumpStore& c = p.clumps;
-    for (std::size_t k = 0; k < aggregates_.size(); ++k) {
-      const builder_detail::UnitAggregate& u = units_[aggregates_[k].placement.template_index];
-      const AggregatePlacement a =
-          builder_detail::placement_from_clump(u, aggregates_[k].placement, c.body[k].position, c.body[k].orientation);
-      aggregates_[k] = builder_detail::make_aggregate(u, a);
-    }
-    for (std::size_t k = 0; k < fibers_.size(); ++k) {
-      const core::RigidBody& rb = c.body[aggregates_.size() + k];
-      Fiber& f = fibers_[k];
-      f.position = rb.position;
-      f.rotation = (rb.orientation * fiber_template_.principal.orientation.conjugate()).normalized();
-      f.balls.clear();
-      const std::size_t first = c.first_pebble[aggregates_.size() + k];
-      for (std::uint32_t b = 0; b < c.pebble_count[aggregates_.size() + k]; ++b) f.balls.push_back(p.position(first + b));
-    }
-    if (with_matrix) {
-      const std::size_t first = p.size() - matrix_.size();
-      for (std::size_t i = 0; i < matrix_.size(); ++i) matrix_[i].center = p.position(first + i);
-    }
-  }
-
-  /// A safe first step before any contact exists: a tenth of a matrix ball's estimate with 14
-  /// contacts of the stiffest kind (its rotation limits).
-  double first_time_step() const {
-    const EquilibrationSpec& e = spec_.equilibration;
-    const double r = std::min(spec_.matrix.min_radius, spec_.fiber.volume_fraction > 0 ? spec_.fiber.ball_radius : 1e300);
-    const double rho = std::min(spec_.matrix.density, spec_.fiber.density);
-    const double m = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
-    const double d = std::sqrt(1.0 + e.damping_ratio * e.damping_ratio) - e.damping_ratio;
-    const double k = std::numbers::pi * r * e.effective_modulus / (d * d);  // ball on a wall: the stiffest contact
-    return 0.1 * e.time_step_safety * std::sqrt(0.4 * m / (14.0 * k));
-  }
-
   // ---- matrix packing ------------------------------------------------------------------------------
 
   double matrix_space() const {
@@ -877,92 +660,7 @@ class SpecimenBuilder {
     return v;
   }
 
-  // ---- grouping and report ------------------------------------------------------------------------
-
-  /// Step 7: bonds and touching contacts by group, over every pair of particles of different bodies.
-  void group(Specimen& s) {
-    const core::ParticleStore& p = s.particles;
-    const std::size_t n = p.size();
-    const double ratio = spec_.grouping.bond_gap_ratio;
-    const double small = std::max(spec_.matrix.max_radius, spec_.fiber.ball_radius);
-    builder_detail::SphereGrid grid(domain_.box(), 2.0 * small);
-    for (std::size_t i = 0; i < n; ++i) grid.insert(static_cast<std::uint32_t>(i), p.position(i), p.radius[i]);
-    const SpecimenGroups table = io::study_group_table();
-    const std::size_t groups = table.groups().size();
-    std::vector<std::size_t> contacts(groups, 0), bonds(groups, 0);
-    std::vector<std::size_t> matrix_links(n, 0);
-    std::size_t touching = 0, linked = 0, overlap_pairs = 0;
-    double overlap_sum = 0.0, overlap_max = 0.0, pebble_overlap_max = 0.0;
-    std::vector<BondPair> list;
-    auto link = [&](std::size_t i, std::size_t j) {
-      ++linked;
-      if (p.phase[i] == kMatrixPhase) ++matrix_links[i];
-      if (p.phase[j] == kMatrixPhase) ++matrix_links[j];
-    };
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 xi = p.position(i);
-      const double ri = p.radius[i];
-      grid.each(xi, ri * (1.0 + ratio), [&](std::uint32_t j) {
-        if (j <= i) return;
-        if (p.body[i] >= 0 && p.body[i] == p.body[j]) return;       // pebbles of one clump
-        if (s.fiber[i] >= 0 && s.fiber[i] == s.fiber[j]) return;    // links of one fibre: below
-        const double rj = p.radius[j], rmin = std::min(ri, rj);
-        const double gap = (p.position(j) - xi).norm() - ri - rj;
-        if (gap > ratio * rmin) return;
-        const std::uint16_t a = p.phase[i], b = p.phase[j];
-        const std::uint32_t g = table.group(a, b);
-        // Bonded groups of Table 1 across bodies: matrix–matrix, matrix–aggregate (ITZ), fibre–matrix.
-        const bool bond = a == kMatrixPhase || b == kMatrixPhase;
-        if (bond) {
-          list.push_back({static_cast<std::uint32_t>(i), j});
-          ++bonds[g];
-        }
-        if (gap <= 0.0) {
-          ++contacts[g];
-          ++touching;
-          if (a != kAggregatePhase && b != kAggregatePhase) {  // ball–ball: relative to the smaller ball
-            overlap_sum += -gap / rmin;
-            overlap_max = std::max(overlap_max, -gap / rmin);
-            ++overlap_pairs;
-          } else {
-            // With a pebble: relative to the ball (pebbles in corners can be much smaller than
-            // the balls touching them); pebble–pebble relative to the smaller pebble.
-            const double ref = a == kAggregatePhase && b == kAggregatePhase ? rmin : (a == kAggregatePhase ? rj : ri);
-            pebble_overlap_max = std::max(pebble_overlap_max, -gap / ref);
-          }
-        }
-        if (gap <= 0.0 || bond) link(i, j);
-      });
-    }
-    // Step 6's links: every pair of neighbouring balls of a fibre (touching by construction).
-    const std::uint32_t fiber_group = table.group(kFiberPhase, kFiberPhase);
-    for (const FiberRecord& f : s.fibers)
-      for (std::uint32_t k = 0; k + 1 < f.count; ++k) {
-        list.push_back({f.first + k, f.first + k + 1});
-        ++bonds[fiber_group], ++contacts[fiber_group], ++touching;
-        link(f.first + k, f.first + k + 1);
-      }
-    std::sort(list.begin(), list.end(), [](const BondPair& x, const BondPair& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
-    s.bonds = std::move(list);
-    report_.groups.clear();
-    static const char* law_names[] = {"linear", "linear_parallel_bond", "soft_bond"};  // SpecimenGroups' order
-    for (std::size_t g = 0; g < groups; ++g) {
-      const core::GroupEntry& e = table.groups()[g];
-      report_.groups.push_back({e.name, e.unbonded.valid() ? law_names[e.unbonded.law] : "",
-                                e.bonded.valid() ? law_names[e.bonded.law] : "", contacts[g], bonds[g]});
-    }
-    report_.contact_count = touching;
-    report_.bond_count = s.bonds.size();
-    report_.max_overlap_ratio = overlap_max;
-    report_.max_pebble_overlap_ratio = pebble_overlap_max;
-    report_.mean_overlap_ratio = overlap_pairs ? overlap_sum / static_cast<double>(overlap_pairs) : 0.0;
-    std::size_t matrix_balls = 0, matrix_total = 0;
-    for (std::size_t i = 0; i < n; ++i)
-      if (p.phase[i] == kMatrixPhase) ++matrix_balls, matrix_total += matrix_links[i];
-    report_.matrix_coordination_number =
-        matrix_balls ? static_cast<double>(matrix_total) / static_cast<double>(matrix_balls) : 0.0;
-    report_.coordination_number = n ? 2.0 * static_cast<double>(linked) / static_cast<double>(n) : 0.0;
-  }
+  // ---- report ------------------------------------------------------------------------------------
 
   void fill_report(const Specimen& s) {
     SpecimenReport& r = report_;
@@ -991,57 +689,14 @@ class SpecimenBuilder {
     for (std::size_t k = 0; k < s.fibers.size(); ++k) dirs.push_back(s.fiber_direction(k));
     r.fiber_orientation_tensor = orientation_tensor(dirs);
     r.fiber_orientation_eigenvalues = symmetric_eigenvalues(r.fiber_orientation_tensor);
-    // Aggregate shapes (the templates' statistics, per placed aggregate) and the achieved gradation.
-    AggregateShapeReport& a = r.aggregate_shape;
-    a = {};
-    a.count = aggregates_.size();
-    if (templates_) {
-      a.per_template.assign(templates_->size(), 0);
-      for (const builder_detail::UnitAggregate& u : units_) {
-        a.template_pebbles.push_back(static_cast<double>(u.pebble_count));
-        a.template_volume_ratio.push_back(u.volume_ratio);
-      }
-    }
-    if (!aggregates_.empty()) {
-      a.elongation_min = a.flatness_min = a.sieve_size_min = 1e300;
-      for (const Aggregate& g : aggregates_) {
-        const ShapeStatistics& st = (*templates_)[g.placement.template_index].statistics();
-        ++a.per_template[g.placement.template_index];
-        a.elongation_mean += st.elongation, a.flatness_mean += st.flatness, a.sphericity_mean += st.sphericity;
-        a.elongation_min = std::min(a.elongation_min, st.elongation), a.elongation_max = std::max(a.elongation_max, st.elongation);
-        a.flatness_min = std::min(a.flatness_min, st.flatness), a.flatness_max = std::max(a.flatness_max, st.flatness);
-        a.sieve_size_mean += g.placement.sieve_size;
-        a.sieve_size_min = std::min(a.sieve_size_min, g.placement.sieve_size);
-        a.sieve_size_max = std::max(a.sieve_size_max, g.placement.sieve_size);
-      }
-      const double count = static_cast<double>(aggregates_.size());
-      a.elongation_mean /= count, a.flatness_mean /= count, a.sphericity_mean /= count, a.sieve_size_mean /= count;
-      const Gradation gradation(spec_.aggregate.sieve_curve, "aggregate.sieve_curve.");
-      for (const SievePoint& sp : spec_.aggregate.sieve_curve) {
-        double finer = 0.0;
-        for (const Aggregate& g : aggregates_)
-          if (g.placement.sieve_size < sp.size) finer += g.polyhedron_volume;  // one of exactly that size is retained
-        a.gradation.push_back({sp.size, 100.0 * gradation.mass_fraction_below(sp.size), 100.0 * finer / v_poly});
-      }
-    }
-    // Checks of the built geometry.
-    r.aggregate_overlaps = 0;
-    r.max_aggregate_penetration = 0.0;
-    for (std::size_t i = 0; i < aggregates_.size(); ++i)
-      for (std::size_t j = i + 1; j < aggregates_.size(); ++j) {
-        const Aggregate &x = aggregates_[i], &y = aggregates_[j];
-        if ((x.shape.center - y.shape.center).norm() >= x.shape.bounding_radius + y.shape.bounding_radius) continue;
-        const double sep = builder_detail::separation(x.shape, y.shape);
-        if (sep < 0) {
-          ++r.aggregate_overlaps;
-          r.max_aggregate_penetration = std::max(r.max_aggregate_penetration, -sep);
-        }
-      }
+    r.aggregate_shape = builder_detail::aggregate_shape_report(aggregates_, templates_ ? &*templates_ : nullptr, units_,
+                                                               spec_.aggregate.sieve_curve);
+    std::tie(r.aggregate_overlaps, r.max_aggregate_penetration) = builder_detail::aggregate_overlaps(aggregates_);
     rebuild_inclusion_grids();
     r.fiber_balls_inside_aggregates = 0;
-    for (const Vec3& c : fiber_balls_) r.fiber_balls_inside_aggregates += ball_in_aggregate(c) ? 1 : 0;
+    for (const Vec3& c : index_.fiber_balls()) r.fiber_balls_inside_aggregates += index_.in_aggregate(c) ? 1 : 0;
     r.matrix_balls_inside_aggregates = 0;
-    for (const Sphere& m : matrix_) r.matrix_balls_inside_aggregates += ball_in_aggregate(m.center) ? 1 : 0;
+    for (const Sphere& m : matrix_) r.matrix_balls_inside_aggregates += index_.in_aggregate(m.center) ? 1 : 0;
     r.build_time_s = seconds_since(start_);
   }
 
@@ -1058,10 +713,7 @@ class SpecimenBuilder {
   std::vector<Vec3> fiber_local_;
   std::size_t target_fibers_ = 0;
   Rng fiber_rng_;
-  builder_detail::SphereGrid aggregate_grid_, pebble_grid_, fiber_grid_;
-  std::vector<Sphere> pebbles_;
-  std::vector<Vec3> fiber_balls_;
-  std::vector<std::uint32_t> fiber_owner_;
+  builder_detail::InclusionIndex index_;
   SpecimenReport report_;
 };
 

@@ -1,13 +1,17 @@
 #pragma once
 // The DEM runs of the build (builder.hpp, step 3 settling and step 4 equilibration): the engine's
 // own Simulation (linear contacts, damped central difference, the mould's fixed walls), not a
-// private loop, run until the caller's test on the unbalanced-force ratio holds.
+// private loop, run until the caller's test on the unbalanced-force ratio holds; their first time
+// step, the fibre-overlap test of step 3, and the store they run on (the inclusions as clumps, then
+// the matrix balls) with the poses read back from it.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <utility>
+#include <vector>
 
 #include "sfrcdem/boundary/wall.hpp"
 #include "sfrcdem/boundary/wall_shapes.hpp"
@@ -19,6 +23,7 @@
 #include "sfrcdem/integrator/central_difference.hpp"
 #include "sfrcdem/simulation.hpp"
 #include "sfrcdem/specimen/domain.hpp"
+#include "sfrcdem/specimen/inclusions.hpp"
 #include "sfrcdem/specimen/specimen.hpp"
 #include "sfrcdem/specimen/specimen_spec.hpp"
 
@@ -130,6 +135,82 @@ DemOutcome run_dem(core::ParticleStore store, const Domain& domain, const Equili
     out.store = std::move(sim.particles());
     return out;
   });
+}
+
+/// A safe first step before any contact exists: a tenth of a matrix ball's estimate with 14
+/// contacts of the stiffest kind (its rotation limits).
+inline double first_time_step(const SpecimenSpec& spec) {
+  const EquilibrationSpec& e = spec.equilibration;
+  const double r = std::min(spec.matrix.min_radius, spec.fiber.volume_fraction > 0 ? spec.fiber.ball_radius : 1e300);
+  const double rho = std::min(spec.matrix.density, spec.fiber.density);
+  const double m = rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double d = std::sqrt(1.0 + e.damping_ratio * e.damping_ratio) - e.damping_ratio;
+  const double k = std::numbers::pi * r * e.effective_modulus / (d * d);  // ball on a wall: the stiffest contact
+  return 0.1 * e.time_step_safety * std::sqrt(0.4 * m / (14.0 * k));
+}
+
+/// Largest overlap of a fibre ball with anything in a DEM run's contacts [m].
+template <class Sim>
+double max_fiber_contact_overlap(const Sim& sim) {
+  const core::ParticleStore& p = sim.particles();
+  const auto& cl = sim.template contacts<contact::Linear>();
+  double worst = 0.0;
+  for (std::size_t c = 0; c < cl.size(); ++c) {
+    const std::uint32_t i = cl.i[c], j = cl.j[c];
+    if (p.phase[i] != kFiberPhase && p.phase[j] != kFiberPhase) continue;
+    worst = std::max(worst, p.radius[i] + p.radius[j] - (p.position(i) - p.position(j)).norm());
+  }
+  return worst;
+}
+
+/// A matrix ball of the store [m, kg/m³].
+inline core::BallSpec matrix_ball(const Sphere& m, double density) {
+  core::BallSpec b;
+  b.position = m.center;
+  b.radius = m.radius;
+  b.density = density;
+  b.phase = kMatrixPhase;
+  return b;
+}
+
+/// Aggregates and fibres as clumps (in list order), then the matrix balls if given (null: none).
+inline core::ParticleStore inclusion_store(const std::vector<Aggregate>& aggregates, const std::vector<UnitAggregate>& units,
+                                           const std::vector<Fiber>& fibers, const core::ClumpTemplate& fiber_template,
+                                           const SpecimenSpec& spec, const std::vector<Sphere>* matrix) {
+  core::ParticleStore p;
+  for (const Aggregate& g : aggregates) {
+    const UnitAggregate& u = units[g.placement.template_index];
+    p.add_clump(aggregate_clump_template(u, g.placement.sieve_size, spec.aggregate.density), clump_position(u, g.placement),
+                clump_orientation(u, g.placement), kAggregatePhase);
+  }
+  for (const Fiber& f : fibers) p.add_clump(fiber_template, f.position, f.rotation, kFiberPhase);
+  if (matrix)
+    for (const Sphere& m : *matrix) p.add_ball(matrix_ball(m, spec.matrix.density));
+  return p;
+}
+
+/// Poses of the clumps (and matrix positions, if given) back from a store made by inclusion_store.
+inline void read_inclusion_store(const core::ParticleStore& p, const std::vector<UnitAggregate>& units,
+                                 const core::ClumpTemplate& fiber_template, std::vector<Aggregate>& aggregates,
+                                 std::vector<Fiber>& fibers, std::vector<Sphere>* matrix) {
+  const core::ClumpStore& c = p.clumps;
+  for (std::size_t k = 0; k < aggregates.size(); ++k) {
+    const UnitAggregate& u = units[aggregates[k].placement.template_index];
+    aggregates[k] = make_aggregate(u, placement_from_clump(u, aggregates[k].placement, c.body[k].position, c.body[k].orientation));
+  }
+  for (std::size_t k = 0; k < fibers.size(); ++k) {
+    const core::RigidBody& rb = c.body[aggregates.size() + k];
+    Fiber& f = fibers[k];
+    f.position = rb.position;
+    f.rotation = (rb.orientation * fiber_template.principal.orientation.conjugate()).normalized();
+    f.balls.clear();
+    const std::size_t first = c.first_pebble[aggregates.size() + k];
+    for (std::uint32_t b = 0; b < c.pebble_count[aggregates.size() + k]; ++b) f.balls.push_back(p.position(first + b));
+  }
+  if (matrix) {
+    const std::size_t first = p.size() - matrix->size();
+    for (std::size_t i = 0; i < matrix->size(); ++i) (*matrix)[i].center = p.position(first + i);
+  }
 }
 
 }  // namespace sfrcdem::specimen::builder_detail

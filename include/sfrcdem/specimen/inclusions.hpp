@@ -2,6 +2,7 @@
 // The inclusions as the builder handles them (builder.hpp): an aggregate template ready for
 // placement (its separating-axis shape and pebble clump at unit size), a placed aggregate and its
 // clump pose, a placed fibre, and the per-pebble margins that keep the clumps' polyhedra apart.
+// make_unit_aggregate prepares a template once (at unit size) from its polyhedron and pebble fill.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -12,6 +13,7 @@
 #include "sfrcdem/core/vec.hpp"
 #include "sfrcdem/specimen/aggregate_shape.hpp"
 #include "sfrcdem/specimen/convex_separation.hpp"
+#include "sfrcdem/specimen/domain.hpp"
 #include "sfrcdem/specimen/pebble_fill.hpp"
 #include "sfrcdem/specimen/polyhedron.hpp"
 #include "sfrcdem/specimen/sphere_union.hpp"
@@ -153,6 +155,44 @@ inline std::vector<double> pebble_margins(const Polyhedron& poly, const std::vec
     if (!covered) margin[best] = best_d;
   }
   return margin;
+}
+
+/// A template's placement data at unit size from its polyhedron and pebble fill.
+inline UnitAggregate make_unit_aggregate(const Polyhedron& poly, const PebbleFill& fill) {
+  UnitAggregate u;
+  u.shape = convex_shape(poly);
+  u.clump = principal_clump(fill);
+  u.union_volume = fill.properties.volume;
+  u.polyhedron_volume = poly.volume();
+  u.inscribed = -poly.max_plane_distance(poly.centroid());
+  u.protrusion = std::max(0.0, fill.max_protrusion);
+  // How far the surface reaches outside the pebbles (the deepest scallop) and the margin of each
+  // pebble that covers it, from samples on every face (corners and edges included).
+  u.pebble_margin = pebble_margins(poly, fill.pebbles, u.surface_gap);
+  u.pebble_count = fill.pebbles.size();
+  u.volume_ratio = fill.volume_ratio;
+  for (const Sphere& s : fill.pebbles) u.reach = std::max(u.reach, (s.center - poly.centroid()).norm() + s.radius);
+  return u;
+}
+
+/// Every vertex and pebble of the aggregate inside the mould.
+inline bool inside_mould(const Domain& d, const Aggregate& g) {
+  if (d.contains(g.shape.center, g.reach)) return true;
+  for (const Vec3& v : g.shape.vertices)
+    if (!d.contains_point(v)) return false;
+  for (const Sphere& s : g.pebbles)
+    if (!d.contains(s.center, s.radius)) return false;
+  return true;
+}
+
+/// Some pebble of one aggregate overlaps some pebble of the other.
+inline bool pebbles_touch(const Aggregate& a, const Aggregate& b) {
+  for (const Sphere& p : a.pebbles) {
+    if ((p.center - b.shape.center).norm() > p.radius + b.reach) continue;
+    for (const Sphere& q : b.pebbles)
+      if ((p.center - q.center).norm() < p.radius + q.radius) return true;
+  }
+  return false;
 }
 
 }  // namespace sfrcdem::specimen::builder_detail
