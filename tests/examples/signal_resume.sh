@@ -6,13 +6,23 @@ set -euo pipefail
 exe=$1 config=$2 work=$3
 shift 3
 rm -rf "$work" && mkdir -p "$work"
+# The program saves DIR/specimen.json once the specimen is built, just before the test (and its
+# signal handler) starts: wait for it (or for the program to end), so a loaded machine that
+# slows the build cannot move the signal into it.
+wait_for_specimen() {  # DIR PID
+  while [ ! -e "$1/specimen.json" ] && kill -0 "$2" 2> /dev/null; do sleep 0.05; done
+}
+"$exe" "$config" --out "$work/whole" --quiet &
+pid=$!
+wait_for_specimen "$work/whole" "$pid"
 start=$(date +%s.%N)
-"$exe" "$config" --out "$work/whole" --quiet
+wait "$pid"
 end=$(date +%s.%N)
-# The signal at about 40 % of the uninterrupted wall time (specimen build included).
+# The signal at about 40 % of the uninterrupted test's wall time, counted from its start.
 delay=$(awk -v a="$start" -v b="$end" 'BEGIN { printf "%.2f", 0.4 * (b - a) }')
 "$exe" "$config" --out "$work/cut" --quiet 2> "$work/cut.err" &
 pid=$!
+wait_for_specimen "$work/cut" "$pid"
 sleep "$delay"
 kill -TERM "$pid"
 rc=0

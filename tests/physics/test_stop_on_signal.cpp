@@ -192,12 +192,16 @@ TEST_CASE("a SIGKILL in the middle of a checkpoint write leaves the previous che
         ::_exit(3);
       }
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20 + rng() % 80));
+    // Kill once the child is writing (its temporary file exists), at a random point of that
+    // write or a later one: on a loaded machine a fixed delay can end before the child has run.
+    const std::string tmp = file.string() + ".tmp." + std::to_string(child);
+    for (int wait = 0; wait < 20000 && !std::filesystem::exists(tmp); ++wait)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    std::this_thread::sleep_for(std::chrono::milliseconds(rng() % 40));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
     CHECK(WIFSIGNALED(status));
-    const std::string tmp = file.string() + ".tmp." + std::to_string(child);
     if (std::filesystem::exists(tmp)) ++killed_mid_write, std::filesystem::remove(tmp);
     const std::string payload = io::read_sealed_file(io::kSimulationCheckpoint, file);  // throws if torn
     CHECK(payload.size() == (8u << 20));
