@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -21,6 +22,24 @@ namespace sfrcdem::specimen::builder_detail {
 
 class InclusionIndex {
  public:
+  // The index refers to the aggregate list it was built from; a copy or a moved-to index refers
+  // to none until its owner rebuilds it (every builder step does, before its first query).
+  InclusionIndex() = default;
+  InclusionIndex(const InclusionIndex& o) { *this = o; }
+  InclusionIndex(InclusionIndex&& o) noexcept { *this = std::move(o); }
+  InclusionIndex& operator=(const InclusionIndex& o) {
+    copy_grids(o);
+    aggregates_ = nullptr;
+    return *this;
+  }
+  InclusionIndex& operator=(InclusionIndex&& o) noexcept {
+    fiber_radius_ = o.fiber_radius_;
+    aggregate_grid_ = std::move(o.aggregate_grid_), pebble_grid_ = std::move(o.pebble_grid_), fiber_grid_ = std::move(o.fiber_grid_);
+    pebbles_ = std::move(o.pebbles_), fiber_balls_ = std::move(o.fiber_balls_), fiber_owner_ = std::move(o.fiber_owner_);
+    aggregates_ = nullptr;
+    return *this;
+  }
+
   /// Grids over `box` of `aggregates` and `fibers` (fibre balls of radius `fiber_radius`); cells
   /// sized for balls up to `ball_radius` (the larger of a matrix and a fibre ball) [m].
   void rebuild(const Eigen::AlignedBox3d& box, const std::vector<Aggregate>& aggregates, const std::vector<Fiber>& fibers,
@@ -61,6 +80,7 @@ class InclusionIndex {
 
   /// Centre inside an aggregate polyhedron.
   bool in_aggregate(const Vec3& c) const {
+    if (!aggregates_) throw std::logic_error("InclusionIndex: queried before rebuild() (a copied or moved index)");
     return aggregate_grid_.any(c, 0.0, [&](std::uint32_t id) {
       const Aggregate& g = (*aggregates_)[id];
       return (c - g.shape.center).norm() < g.shape.bounding_radius && g.shape.max_plane_distance(c) < 0.0;
@@ -118,6 +138,12 @@ class InclusionIndex {
   const std::vector<std::uint32_t>& fiber_owner() const { return fiber_owner_; }
 
  private:
+  void copy_grids(const InclusionIndex& o) {
+    fiber_radius_ = o.fiber_radius_;
+    aggregate_grid_ = o.aggregate_grid_, pebble_grid_ = o.pebble_grid_, fiber_grid_ = o.fiber_grid_;
+    pebbles_ = o.pebbles_, fiber_balls_ = o.fiber_balls_, fiber_owner_ = o.fiber_owner_;
+  }
+
   const std::vector<Aggregate>* aggregates_ = nullptr;
   double fiber_radius_ = 0.0;
   SphereGrid aggregate_grid_, pebble_grid_, fiber_grid_;
