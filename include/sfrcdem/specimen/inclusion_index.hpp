@@ -40,8 +40,9 @@ class InclusionIndex {
     return *this;
   }
 
-  /// Grids over `box` of `aggregates` and `fibers` (fibre balls of radius `fiber_radius`); cells
-  /// sized for balls up to `ball_radius` (the larger of a matrix and a fibre ball) [m].
+  /// Grids over `box` of `aggregates` and `fibers` (fibre balls of radius `fiber_radius`); the
+  /// pebble and fibre cells are sized for balls up to the larger of `matrix_radius` and
+  /// `fiber_radius` [m].
   void rebuild(const Eigen::AlignedBox3d& box, const std::vector<Aggregate>& aggregates, const std::vector<Fiber>& fibers,
                double fiber_radius, double matrix_radius) {
     aggregates_ = &aggregates;
