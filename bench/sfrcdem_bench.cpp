@@ -307,7 +307,7 @@ Report common_report(const Options& o, const RunFigures& f) {
   r.add("steps", f.steps);
   r.add("warmup_steps", o.warmup);
   r.add("threads", o.threads);
-  r.add("threads_used", std::size_t{1});
+  r.add("threads_used", static_cast<std::size_t>(sfrcdem::core::threads_used(static_cast<int>(o.threads))));
   r.add("particle_steps_per_s", n * static_cast<double>(f.steps) / f.loop_s, "particle-steps/s");
   r.add("loop_s", f.loop_s, "s");
   r.add("setup_s", f.setup_s, "s");
@@ -362,6 +362,7 @@ class TimedIntegrator {
   static constexpr bool clears_forces = Inner::clears_forces;
   static constexpr const char* name = Inner::name;
   TimedIntegrator(Inner inner, Timeline* timeline) : inner_(std::move(inner)), timeline_(timeline) {}
+  void set_threads(int n) { inner_.set_threads(n); }
   void pre_force(sfrcdem::core::ParticleStore& p, double dt) {
     timeline_->stamp(Timeline::pre_begin);
     inner_.pre_force(p, dt);
@@ -516,6 +517,7 @@ Report time_split(const Options& o, const Lattice& lat, std::size_t steps, doubl
                    Probe<Timeline::walls_begin>(&tl), walls[0], walls[1], walls[2], walls[3], walls[4], walls[5],
                    Probe<Timeline::walls_end>(&tl), Gravity(Vec3(0, 0, -9.81)), Probe<Timeline::gravity_end>(&tl));
   sim.options().skin = skin;
+  sim.options().threads = static_cast<int>(o.threads);
   double drift_bound = 0;  // mirror of the engine's bound on the drift since the last build
   for (std::size_t s = 0; s < o.warmup; ++s) {
     const std::size_t builds = sim.neighbors().builds();
@@ -631,6 +633,7 @@ Report run(const Options& o) {
   Plain sim(make_particles(o.n, lat, o.seed), make_groups(params), Integ{}, walls[0], walls[1], walls[2], walls[3],
             walls[4], walls[5], Gravity(Vec3(0, 0, -9.81)));
   sim.options().skin = skin;
+  sim.options().threads = static_cast<int>(o.threads);
   sim.check_time_step(kDt);
   const double setup_s = seconds_between(setup_start, Clock::now());
 
@@ -778,6 +781,7 @@ Report run(const Options& o) {
   Sim sim(std::move(store), std::move(groups), Integ{}, Platen(Plane{Vec3::Zero(), Vec3::UnitZ()}, contact_params(), "bottom"),
           Platen(Plane{Vec3(0, 0, lz), -Vec3::UnitZ()}, contact_params(), "top"));
   sim.options().skin = skin;
+  sim.options().threads = static_cast<int>(o.threads);
   const std::size_t bonds = sim.install_bonds(1e-9 * kSpacing);  // every lattice neighbour pair
   sim.template boundary<0>().set_velocity(Vec3(0, 0, kPlatenSpeed));
   sim.template boundary<1>().set_velocity(Vec3(0, 0, -kPlatenSpeed));
@@ -857,8 +861,8 @@ int main(int argc, char** argv) {
     std::cerr << "sfrcdem_bench: unknown workload '" << o.workload << "' (known: " << known << ")\n";
     return 2;
   }
-  if (o.threads > 1 && !o.quiet)
-    std::cout << "note: the engine is single-threaded; --threads " << o.threads << " recorded, 1 thread used\n";
+  if (o.threads > 1 && !sfrcdem::core::threads_available() && !o.quiet)
+    std::cout << "note: built without OpenMP; --threads " << o.threads << " recorded, 1 thread used\n";
   try {
     const Report r = it->second.run(o);
     write_atomically(o.json, r.json());

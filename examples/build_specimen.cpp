@@ -80,7 +80,9 @@ int run(const examples::Options& opt) {
   specimen::write_vtu(s, out / "specimen.vtu");
   Json results = specimen::to_json(s.report);
   results["sfrcdem_version"] = version_string;
-  results["threads_used"] = 1;  // the engine and the builder run on one thread in this version
+  // The engine runs (compaction, settling) use the threads; the growth packer
+  // (specimen/static_packer.hpp) runs on one.
+  results["threads_used"] = core::threads_used(opt.threads);
   results["config"] = specimen::to_json(spec);
   results["files"] = {{"specimen", "specimen.json"}, {"state", "specimen.bin"}, {"vtk", "specimen.vtu"}};
   io::write_file_atomically(out / "results.json", results.dump(2) + "\n");

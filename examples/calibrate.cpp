@@ -178,7 +178,7 @@ int run(const examples::Options& opt) {
                          {"matrix_porosity", s.report.matrix_porosity.achieved},
                          {"locked_in_mean_stress_pa", s.report.mean_stress}};
   results["threads_requested"] = opt.threads;
-  results["threads_used"] = 1;
+  results["threads_used"] = core::threads_used(opt.threads);
   results["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   io::write_file_atomically(out / "groups.json", io::group_table_to_json(fitted).dump(2) + "\n");
   io::write_file_atomically(out / "results.json", results.dump(2) + "\n");

@@ -161,6 +161,7 @@ int run(const examples::Options& opt) {
   results["sfrcdem_version"] = version_string;
   results["config"] = config;
   results["trials_logged"] = log.size();
+  results["threads_used"] = core::threads_used(opt.threads);
   results["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   io::write_file_atomically(out / "groups.json", table.dump(1) + "\n");
   io::write_file_atomically(out / "results.json", results.dump(1) + "\n");

@@ -209,7 +209,7 @@ int run(const examples::Options& opt) {
   results["specimen_end"] = lab::write_specimen_outputs(t.simulation(), r.history, out);
   results["resumed"] = opt.resume;
   results["threads_requested"] = opt.threads;
-  results["threads_used"] = 1;
+  results["threads_used"] = core::threads_used(opt.threads);
   results["wall_time_s"] = {{"specimen", build_seconds},
                             {"test", r.wall_seconds},
                             {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()}};

@@ -15,13 +15,14 @@
 #include <vector>
 
 #include <sfrcdem/core/error.hpp>
+#include <sfrcdem/core/parallel.hpp>
 #include <sfrcdem/io/json_params.hpp>
 
 namespace sfrcdem::examples {
 
 struct Options {
   std::string config_path, out_dir;
-  int threads = 1;  ///< accepted for scripts; the engine runs on one thread in this version
+  int threads = 1;  ///< threads of the engine's force loops (SimulationOptions::threads); any count, same bits
   bool quiet = false, print_default = false;
   double checkpoint_interval_s = 600.0;  ///< wall seconds between checkpoints (checkpointing examples)
   bool resume = false;                   ///< continue from DIR's checkpoint (checkpointing examples)
@@ -63,6 +64,7 @@ inline Options parse_arguments(int argc, char** argv, std::string default_out_di
     else o.config_path = arg;
   }
   if (o.threads < 1) throw InputError("--threads must be >= 1");
+  core::set_default_threads(o.threads);  // every simulation of this program, lab tests included
   return o;
 }
 

@@ -90,7 +90,7 @@ int run(const examples::Options& opt) {
   const bool do_tension = flag(config, "run_tension"), do_pullout = flag(config, "run_pullout");
   const std::filesystem::path out(opt.out_dir);
 
-  Json results = {{"sfrcdem_version", version_string}, {"config", config}};
+  Json results = {{"sfrcdem_version", version_string}, {"config", config}, {"threads_used", core::threads_used(opt.threads)}};
   if (do_tension) {
     if (!opt.quiet) std::fprintf(stderr, "fiber_tests: fibre direct tension, %d balls\n", tension_params.ball_count);
     const lab::FiberTensionResult t = lab::run_fiber_tension(tension_params, groups, !opt.quiet);

@@ -136,6 +136,7 @@ int run(const examples::Options& opt) {
       {"sfrcdem_version", version_string},
       {"config", config},
       {"ball_count", p.size()},
+      {"threads_used", core::threads_used(opt.threads)},
       {"time_step_s", dt},
       {"critical_time_step_s", dt_est.critical},
       {"steps", sim.step_count()},

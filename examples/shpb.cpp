@@ -605,7 +605,7 @@ int run(const examples::Options& opt) {
         {"analysis_window_s", w.duration},
         {"platen_stiffness_usage", test.platen_stiffness_usage()},
         {"threads_requested", opt.threads},
-        {"threads_used", 1}}},
+        {"threads_used", core::threads_used(opt.threads)}}},
       {"energy_j",
        {{"pulse", energy.input},
         {"bars", energy.bars},

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The study's campaign, SFRC0-3 x strain rates, from one config (docs/campaign.md):
 
-    /usr/bin/python3 scripts/campaign.py CONFIG --out DIR [--jobs N]   run what is missing, then gather
+    /usr/bin/python3 scripts/campaign.py CONFIG --out DIR [--jobs N] [--threads T]   run what is missing, then gather
     /usr/bin/python3 scripts/campaign.py CONFIG --out DIR --plan       list the runs and their state
     /usr/bin/python3 scripts/campaign.py CONFIG --out DIR --task ID    run one run (a job-array task)
     /usr/bin/python3 scripts/campaign.py CONFIG --out DIR --slurm      write DIR/slurm/ job arrays
@@ -206,13 +206,13 @@ def write_atomically(path, text):
     os.replace(tmp, path)
 
 
-def command(run, bindir):
+def command(run, bindir, threads=1):
     os.makedirs(run.dir, exist_ok=True)
     cfg_path = os.path.join(run.dir, "config.json")
     write_atomically(cfg_path, json.dumps(run.config, indent=1) + "\n")
     cmd = [os.path.join(bindir, run.program), cfg_path, "--out", run.dir]
     if run.program in ("compression", "shpb"):
-        cmd += ["--quiet"]
+        cmd += ["--quiet", "--threads", str(threads)]
         if os.path.exists(os.path.join(run.dir, "checkpoint.bin")):
             cmd += ["--resume"]
     return cmd
@@ -225,7 +225,7 @@ def on_signal(sig, frame):
     stop_signal[0] = sig
 
 
-def execute(runs, todo, jobs, bindir):
+def execute(runs, todo, jobs, bindir, threads=1):
     """Runs `todo` (ids) in dependency order, up to `jobs` at a time. Returns the failed runs."""
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
@@ -267,7 +267,7 @@ def execute(runs, todo, jobs, bindir):
                 break
             if all(runs[d].done() for d in r.deps):
                 pending.remove(r)
-                cmd = command(r, bindir)
+                cmd = command(r, bindir, threads)
                 r.log = open(os.path.join(r.dir, "run.log"), "a")
                 r.log.write("$ " + " ".join(cmd) + "\n")
                 r.log.flush()
@@ -525,6 +525,8 @@ def main():
     ap.add_argument("config")
     ap.add_argument("--out", required=True)
     ap.add_argument("--jobs", type=int)
+    ap.add_argument("--threads", type=int, default=1,
+                    help="threads of each compression / shpb run (same results for any count; default 1)")
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "release", "examples"),
                     help="folder of the example programs (default build/release/examples)")
     g = ap.add_mutually_exclusive_group()
@@ -544,6 +546,8 @@ def main():
     jobs = args.jobs or c.get("jobs", 1)
     if args.jobs is not None and args.jobs < 1:
         sys.exit("campaign: --jobs must be >= 1")
+    if args.threads < 1:
+        sys.exit("campaign: --threads must be >= 1")
     if args.plan:
         for r in runs:
             deps = ",".join(str(d) for d in r.deps) or "-"
@@ -559,7 +563,7 @@ def main():
         missing = [runs[d].name for d in r.deps if not runs[d].done()]
         if missing:
             sys.exit(f"campaign: {r.name} needs {', '.join(missing)} first")
-        failed = [] if r.done() else execute(runs, [r.id], 1, args.bin)
+        failed = [] if r.done() else execute(runs, [r.id], 1, args.bin, args.threads)
         sys.exit(1 if failed else 0)
     if not args.gather:
         todo = [r.id for r in runs if not r.done()]
@@ -567,7 +571,7 @@ def main():
             if not os.access(os.path.join(args.bin, p), os.X_OK):
                 sys.exit(f"campaign: {os.path.join(args.bin, p)} is missing: build the examples first "
                          "(cmake --preset release && cmake --build --preset release)")
-        failed = execute(runs, todo, jobs, args.bin)
+        failed = execute(runs, todo, jobs, args.bin, args.threads)
         if failed:
             print(f"campaign: {len(failed)} runs failed or were not run: {', '.join(r.name for r in failed)}",
                   file=sys.stderr)

@@ -79,6 +79,17 @@ if(SFRCDEM_BUILD_EXAMPLES)
             -P ${run_example})
   set_tests_properties(examples/shpb/reloaded_specimen_gives_the_same_result PROPERTIES LABELS examples
                        FIXTURES_REQUIRED shpb_built)
+  # Two threads: the same test result as the one-thread run, the static strength included.
+  add_test(NAME examples/shpb/two_threads_give_the_same_result
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb>
+            "-DARGS=${example_work}/shpb_reload_full.json;--out;${example_work}/shpb_threads;--quiet;--threads;2"
+            -DWORK_DIR=${example_work} -DRESULTS=${example_work}/shpb_threads/results.json
+            "-DCHECKS=numerics.threads_used|eq|2"
+            -DSAME_AS=${example_work}/shpb_built/results.json
+            "-DSAME_KEYS=peak_stress_pa;strain_at_peak;strain_rate_per_s;max_equilibrium_r_before_peak;specimen.cracks;static_strength_pa;dif;numerics.dem_steps"
+            -P ${run_example})
+  set_tests_properties(examples/shpb/two_threads_give_the_same_result PROPERTIES LABELS examples
+                       FIXTURES_REQUIRED shpb_built)
   file(WRITE ${example_work}/shpb_bad_bar.json "{\"incident_bar\": {\"length_m\": -1.0}}")
   add_test(NAME examples/shpb/negative_bar_length_is_named
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${example_work}/shpb_bad_bar.json;--quiet"

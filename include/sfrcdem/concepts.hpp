@@ -66,6 +66,7 @@ concept Integrator = requires(I& integrator, const I& ci, Store& store, double d
   { I::synchronized_velocities } -> std::convertible_to<bool>;
   { I::clears_forces } -> std::convertible_to<bool>;
   { integrator.start(store, dt) };
+  { integrator.set_threads(1) };  // threads of its particle passes; results must not depend on it
   { integrator.pre_force(store, dt) };
   { integrator.post_force(store, dt) };
   { ci.max_speed_squared() } -> std::convertible_to<double>;

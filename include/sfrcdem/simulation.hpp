@@ -24,6 +24,7 @@
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/group_table.hpp"
 #include "sfrcdem/core/law_set.hpp"
+#include "sfrcdem/core/parallel.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/neighbor/verlet_list.hpp"
 #include "sfrcdem/observe/crack_log.hpp"
@@ -49,6 +50,9 @@ struct SimulationOptions {
   /// Stability guards checked at every neighbour rebuild and by check_stability
   /// (observe/stability_guard.hpp): overlap, kinetic energy, domain.
   observe::StabilityLimits guards;
+  /// Threads of the force, detection and integration loops (core/parallel.hpp); any count
+  /// gives the same bits. Starts at core::default_thread_count() (a program's --threads).
+  int threads = core::default_thread_count();
 };
 
 /// Result of the critical time-step estimate.
@@ -224,6 +228,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   void step(double dt) {
     if (!(dt > 0) || !std::isfinite(dt)) throw InputError("time step must be > 0 and finite, got " + detail::format_value(dt));
     if (!ledger_started_) start(dt);
+    integrator_.set_threads(core::threads_used(options_.threads));
     integrator_.pre_force(particles_, dt);
     time_ += dt;
     ++steps_;
@@ -450,6 +455,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     std::size_t b = particles_.bytes() + neighbors_.bytes() + pair_contact_.capacity() * sizeof(std::uint32_t);
     for_each_law([&]<std::size_t I>() { b += std::get<I>(contacts_).bytes(); });
     std::apply([&](const auto&... w) { ((b += w.bytes()), ...); }, boundaries_);
+    b += loads_.capacity() * sizeof(ContactLoad) + outcomes_.capacity() + chunk_tallies_.capacity() * sizeof(contact::EnergyTally);
+    for (const auto& f : found_) b += f.capacity() * sizeof(f[0]);
     return b;
   }
 
@@ -581,14 +588,17 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     }
     neighbors_.set_skin(options_.skin);
     const Store& p = particles_;
-    neighbors_.build(p, [&](std::size_t a, std::size_t b) { return p.body[a] >= 0 && p.body[a] == p.body[b]; });
+    neighbors_.build(p, [&](std::size_t a, std::size_t b) { return p.body[a] >= 0 && p.body[a] == p.body[b]; },
+                     core::threads_used(options_.threads));
     pair_contact_.assign(neighbors_.pair_count(), kNoContact);
-    for_each_law([&]<std::size_t I>() {
+    for_each_law([&]<std::size_t I>() {  // every contact has its own pair, so its own slot
       auto& cl = std::get<I>(contacts_);
-      for (std::size_t c = 0; c < cl.size(); ++c) {
-        cl.pair[c] = neighbors_.find(cl.i[c], cl.j[c]);
-        if (cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = encode(I, c);
-      }
+      core::for_each_chunk(core::chunk_count(cl.size()), options_.threads, [&](std::size_t k) {
+        for (std::size_t c = k * core::kChunkSize; c < std::min(cl.size(), (k + 1) * core::kChunkSize); ++c) {
+          cl.pair[c] = neighbors_.find(cl.i[c], cl.j[c]);
+          if (cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = encode(I, c);
+        }
+      });
     });
     std::apply([&](auto&... b) {
       (b.on_neighbor_rebuild(particles_, options_.skin), ...);
@@ -597,12 +607,31 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   }
 
   void detect_new_contacts(double dt) {
+    const std::size_t n = neighbors_.particle_count();
+    if (core::threads_used(options_.threads) == 1) {
+      find_new_pairs(0, n, [&](std::uint32_t a, std::uint32_t b, std::uint32_t k) { create_contact(a, b, k, dt); });
+      return;
+    }
+    // Found by particle chunk in parallel, created in the serial order (creation appends).
+    const std::size_t chunks = core::chunk_count(n);
+    if (found_.size() < chunks) found_.resize(chunks);
+    core::for_each_chunk(chunks, options_.threads, [&](std::size_t k) {
+      found_[k].clear();
+      find_new_pairs(k * core::kChunkSize, std::min(n, (k + 1) * core::kChunkSize),
+                     [&](std::uint32_t a, std::uint32_t b, std::uint32_t slot) { found_[k].push_back({a, b, slot}); });
+    });
+    for (std::size_t k = 0; k < chunks; ++k)
+      for (const auto& f : found_[k]) create_contact(f[0], f[1], f[2], dt);
+  }
+  /// Listed pairs of particles [first, last) without a contact whose spheres (widened by the
+  /// largest reference gap) touch.
+  template <class Found>
+  void find_new_pairs(std::size_t first, std::size_t last, Found&& found) const {
     const Store& p = particles_;
     const auto& offsets = neighbors_.offsets();
     const auto& nbr = neighbors_.neighbors();
     const double reach_extra = max_reference_gap_;
-    const std::size_t n = neighbors_.particle_count();
-    for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t a = first; a < last; ++a) {
       const double xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius[a] + reach_extra;
       for (std::uint32_t k = offsets[a]; k < offsets[a + 1]; ++k) {
         if (pair_contact_[k] != kNoContact) continue;
@@ -610,7 +639,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         const double dx = p.x[b] - xa, dy = p.y[b] - ya, dz = p.z[b] - za;
         const double reach = ra + p.radius[b];
         if (dx * dx + dy * dy + dz * dz > reach * reach) continue;
-        create_contact(static_cast<std::uint32_t>(a), b, k, dt);
+        found(static_cast<std::uint32_t>(a), b, k);
       }
     }
   }
@@ -635,33 +664,85 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     });
   }
 
+  /// What one contact's force evaluation left for the scatter.
+  enum class ContactOutcome : std::uint8_t { acting, released, cracked };
+  struct ContactLoad {
+    Vec3 force, torque_a, torque_b;
+  };
+
+  /// Each law's force loop. Contacts run in chunks (core/parallel.hpp) with a partial energy
+  /// tally per chunk added in chunk order, so the ledger's sums do not depend on the thread
+  /// count; forces and torques are added to the particles in contact order on every path.
   template <std::size_t I>
   void law_forces(double dt) {
     using L = std::tuple_element_t<I, std::tuple<Laws...>>;
     auto& cl = std::get<I>(contacts_);
     const auto& params = groups_.template params<I>();
     Store& p = particles_;
-    removals_.clear();
-    for (std::size_t c = 0; c < cl.size(); ++c) {
+    const std::size_t m = cl.size(), n_groups = tallies_.size(), chunks = core::chunk_count(m);
+    const bool parallel = core::threads_used(options_.threads) > 1 && chunks > 1;
+    auto evaluate = [&](std::size_t c, contact::EnergyTally* tally, ContactLoad& load) {
       const std::uint32_t a = cl.i[c], b = cl.j[c];
       const contact::ContactGeometry g = geometry(a, b, dt);
       const auto& prm = params[cl.params[c]];
       if (!L::keeps_contact(prm, g, cl.state[c])) {
-        L::release(prm, g, cl.state[c], tallies_[cl.group[c]]);
-        removals_.push_back(c);
-        continue;
+        L::release(prm, g, cl.state[c], tally[cl.group[c]]);
+        return ContactOutcome::released;
       }
-      const contact::ContactForce f = L::force(prm, g, cl.state[c], dt, tallies_[cl.group[c]]);
-      if constexpr (L::bonded) {
-        if (L::break_record(cl.state[c]).pending) log_crack<L>(cl.state[c], g, a, b, cl.group[c]);
-      }
+      const contact::ContactForce f = L::force(prm, g, cl.state[c], dt, tally[cl.group[c]]);
       // f acts on piece 2 (b); piece 1 (a) gets the opposite force and moment.
-      p.fx[a] -= f.force.x(), p.fy[a] -= f.force.y(), p.fz[a] -= f.force.z();
-      p.fx[b] += f.force.x(), p.fy[b] += f.force.y(), p.fz[b] += f.force.z();
-      const Vec3 ta = -f.moment - (g.point - p.position(a)).cross(f.force);
-      const Vec3 tb = f.moment + (g.point - p.position(b)).cross(f.force);
-      p.add_torque(a, ta);
-      p.add_torque(b, tb);
+      load.force = f.force;
+      load.torque_a = -f.moment - (g.point - p.position(a)).cross(f.force);
+      load.torque_b = f.moment + (g.point - p.position(b)).cross(f.force);
+      if constexpr (L::bonded)
+        if (L::break_record(cl.state[c]).pending) return ContactOutcome::cracked;
+      return ContactOutcome::acting;
+    };
+    auto apply_force = [&](std::size_t c, ContactOutcome outcome, const ContactLoad& load) {
+      if (outcome == ContactOutcome::released) return removals_.push_back(c);
+      const std::uint32_t a = cl.i[c], b = cl.j[c];
+      if constexpr (L::bonded)
+        if (outcome == ContactOutcome::cracked) log_crack<L>(cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
+      p.fx[a] -= load.force.x(), p.fy[a] -= load.force.y(), p.fz[a] -= load.force.z();
+      p.fx[b] += load.force.x(), p.fy[b] += load.force.y(), p.fz[b] += load.force.z();
+    };
+    auto apply_torque = [&](std::size_t c, ContactOutcome outcome, const ContactLoad& load) {
+      if (outcome == ContactOutcome::released) return;
+      p.add_torque(cl.i[c], load.torque_a);
+      p.add_torque(cl.j[c], load.torque_b);
+    };
+    auto add_chunk_tally = [&](const contact::EnergyTally* tally) {
+      for (std::size_t g = 0; g < n_groups; ++g) tallies_[g] += tally[g];
+    };
+    removals_.clear();
+    // Chunk blocks two tallies apart, so two threads never write one cache line.
+    const std::size_t stride = n_groups + 2;
+    chunk_tallies_.assign((parallel ? chunks : 1) * stride, contact::EnergyTally{});
+    if (!parallel) {
+      for (std::size_t k = 0; k < chunks; ++k) {
+        std::fill(chunk_tallies_.begin(), chunk_tallies_.end(), contact::EnergyTally{});
+        for (std::size_t c = k * core::kChunkSize; c < std::min(m, (k + 1) * core::kChunkSize); ++c) {
+          ContactLoad load;
+          const ContactOutcome outcome = evaluate(c, chunk_tallies_.data(), load);
+          apply_force(c, outcome, load);
+          apply_torque(c, outcome, load);
+        }
+        add_chunk_tally(chunk_tallies_.data());
+      }
+    } else {
+      loads_.resize(m);
+      outcomes_.resize(m);
+      core::for_each_chunk(chunks, options_.threads, [&](std::size_t k) {
+        contact::EnergyTally* tally = chunk_tallies_.data() + k * stride;
+        for (std::size_t c = k * core::kChunkSize; c < std::min(m, (k + 1) * core::kChunkSize); ++c)
+          outcomes_[c] = evaluate(c, tally, loads_[c]);
+      });
+      for (std::size_t k = 0; k < chunks; ++k) add_chunk_tally(chunk_tallies_.data() + k * stride);
+      // Forces and torques are disjoint columns: one thread each, both in contact order.
+      core::for_each_chunk(2, options_.threads, [&](std::size_t task) {
+        for (std::size_t c = 0; c < m; ++c)
+          task == 0 ? apply_force(c, outcomes_[c], loads_[c]) : apply_torque(c, outcomes_[c], loads_[c]);
+      });
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
     for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) remove_contact<I>(*it);
@@ -729,6 +810,11 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::vector<std::uint32_t> pair_contact_;  ///< per neighbour-list slot: encoded (law, contact)
   std::vector<contact::EnergyTally> tallies_;  ///< per contact group
   std::vector<std::size_t> removals_;
+  // Scratch of the parallel loops (not state: never saved, any content on entry).
+  std::vector<contact::EnergyTally> chunk_tallies_;
+  std::vector<ContactLoad> loads_;
+  std::vector<ContactOutcome> outcomes_;
+  std::vector<std::vector<std::array<std::uint32_t, 3>>> found_;
   SimulationOptions options_;
   observe::CrackLog cracks_;
   double max_reference_gap_ = 0.0;

@@ -122,3 +122,32 @@ TEST_CASE("an SHPB specimen alone cannot be checkpointed, and a checkpoint of an
   CHECK(refused(io::seal(io::kSimulationCheckpoint, "x"), "is a simulation checkpoint file, not a shpb checkpoint file"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("an SHPB test on 1, 2 and 4 threads gives the same bits") {
+  REQUIRE(core::threads_available());
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_shpb_threads.bin";
+  ShpbRunOptions quiet;
+  quiet.print_warnings = false;
+  SplitHopkinsonBarParams setup = shpb_setup();
+  setup.specimen_area = 16e-3 * 16e-3;  // 8 × 8 balls of 2 mm, inside the 20 mm bars (16 long)
+  std::string reference;
+  double reference_peak = 0;
+  for (int threads : {1, 2, 4}) {
+    CAPTURE(threads);
+    SplitHopkinsonBar<Sim> test(setup, breaking_lattice(16, 8));
+    test.specimen().options().threads = threads;
+    CHECK(test.specimen().bond_count() > 2 * core::kChunkSize);  // several chunks: the parallel path runs
+    const SplitHopkinsonResult r = test.run(quiet);
+    CHECK(test.specimen().cracks().size() > 10);
+    test.save_checkpoint(file);  // bars, gauges, samples and the specimen's whole state
+    std::ifstream in(file, std::ios::binary);
+    const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    if (threads == 1) {
+      reference = bytes, reference_peak = r.waves.three_wave.peak_stress;
+    } else {
+      CHECK(bytes == reference);
+      CHECK(r.waves.three_wave.peak_stress == reference_peak);
+    }
+  }
+  std::filesystem::remove(file);
+}

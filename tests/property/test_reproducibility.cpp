@@ -2,6 +2,9 @@
 #include <doctest/doctest.h>
 
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <string>
 #include <filesystem>
 #include <random>
 
@@ -17,18 +20,8 @@ using Laws = ContactLaws<contact::Linear, contact::LinearParallelBond>;
 using Floor = boundary::PlaneWall<contact::Linear>;
 using Sim = Simulation<Laws, integrator::CentralDifference, boundary::Gravity, Floor>;
 
-/// A bonded, frictional, damped heap of balls and clumps falling on a floor; bonds break.
-Sim make_scene(std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  core::ParticleStore store;
-  for (int i = 0; i < 120; ++i)
-    store.add_ball(ball(Vec3(3e-3 * u(rng), 3e-3 * u(rng), 4e-3 + 3e-3 * u(rng)), 0.5e-3 * (1.4 + 0.3 * u(rng)), 2500,
-                        0.1 * Vec3(u(rng), u(rng), u(rng))));
-  std::vector<core::Pebble> pebbles = {{Vec3::Zero(), 0.8e-3}, {Vec3(0.9e-3, 0, 0), 0.6e-3}};
-  const core::ClumpTemplate t = core::make_clump_template(pebbles, 2600);
-  const Quat q = Quat(1.0 + u(rng), u(rng), u(rng), u(rng)).normalized();  // seeded, not Eigen's rand()
-  store.add_clump(t, Vec3(0, 0, 9e-3), q, 0, Vec3::Zero(), Vec3(0, 30, 0));
+/// The scene's laws, floor and bonds around a set of particles.
+Sim bonded_on_floor(core::ParticleStore store, double bond_strength_scale = 1.0) {
   contact::LinearParams lin;
   lin.normal_stiffness = 2e4;
   lin.shear_stiffness = 1e4;
@@ -38,8 +31,8 @@ Sim make_scene(std::uint64_t seed) {
   static_cast<contact::LinearParams&>(bond) = lin;
   bond.bond_normal_stiffness = 2e9;
   bond.bond_shear_stiffness = 1e9;
-  bond.bond_tensile_strength = 2e4;
-  bond.bond_cohesion = 4e4;
+  bond.bond_tensile_strength = 2e4 * bond_strength_scale;
+  bond.bond_cohesion = 4e4 * bond_strength_scale;
   core::GroupTable<contact::Linear, contact::LinearParallelBond> table({"ball"});
   table.set_unbonded<contact::Linear>(0, 0, lin);
   table.set_bonded<contact::LinearParallelBond>(0, 0, bond);
@@ -49,6 +42,41 @@ Sim make_scene(std::uint64_t seed) {
   // Soft balls that pile up deep into each other: bit-for-bit reproducibility is the point.
   sim.options().guards.max_overlap_fraction = 0;
   return sim;
+}
+
+void add_spinning_clump(core::ParticleStore& store, std::mt19937_64& rng, Vec3 position) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<core::Pebble> pebbles = {{Vec3::Zero(), 0.8e-3}, {Vec3(0.9e-3, 0, 0), 0.6e-3}};
+  const core::ClumpTemplate t = core::make_clump_template(pebbles, 2600);
+  const Quat q = Quat(1.0 + u(rng), u(rng), u(rng), u(rng)).normalized();  // seeded, not Eigen's rand()
+  store.add_clump(t, position, q, 0, Vec3::Zero(), Vec3(0, 30, 0));
+}
+
+/// A bonded, frictional, damped heap of balls and clumps falling on a floor; bonds break.
+Sim make_scene(std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  core::ParticleStore store;
+  for (int i = 0; i < 120; ++i)
+    store.add_ball(ball(Vec3(3e-3 * u(rng), 3e-3 * u(rng), 4e-3 + 3e-3 * u(rng)), 0.5e-3 * (1.4 + 0.3 * u(rng)), 2500,
+                        0.1 * Vec3(u(rng), u(rng), u(rng))));
+  add_spinning_clump(store, rng, Vec3(0, 0, 9e-3));
+  return bonded_on_floor(std::move(store));
+}
+
+/// A jittered bonded block of side³ balls (r ≈ 0.5 mm) thrown at the floor with a clump on
+/// top: it stays in one piece long enough to keep thousands of contacts while bonds break.
+Sim make_block(std::uint64_t seed, int side) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  core::ParticleStore store;
+  for (int i = 0; i < side; ++i)
+    for (int j = 0; j < side; ++j)
+      for (int k = 0; k < side; ++k)
+        store.add_ball(ball(Vec3(1e-3 * (i + 0.05 * u(rng)), 1e-3 * (j + 0.05 * u(rng)), 0.6e-3 + 1e-3 * (k + 0.05 * u(rng))),
+                            0.5e-3 * (1.0 + 0.05 * u(rng)), 2500, Vec3(0.2 * u(rng), 0.2 * u(rng), -2.0 + 0.2 * u(rng))));
+  add_spinning_clump(store, rng, Vec3(0.5e-3 * side, 0.5e-3 * side, 1e-3 * side + 1.5e-3));
+  return bonded_on_floor(std::move(store), 10.0);
 }
 
 bool same_bits(const core::Column& a, const core::Column& b) {
@@ -94,5 +122,49 @@ TEST_CASE("a run checkpointed midway and resumed is identical to the uninterrupt
   // A checkpoint of another simulation type is refused with a clear message.
   Simulation<LinearOnly, integrator::VelocityVerlet> other(core::ParticleStore{}, linear_table({}), {});
   CHECK_THROWS_WITH_AS(io::load_checkpoint(other, file), doctest::Contains("expected section"), InputError);
+  std::filesystem::remove(file);
+}
+
+namespace {
+std::string file_bytes(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
+TEST_CASE("1, 2 and 4 threads give the same run, bit for bit (state, bonds, cracks, energy)") {
+  REQUIRE(core::threads_available());  // built without OpenMP this test could not fail
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_threads.bin";
+  for (std::uint64_t seed : {6u, 7u}) {
+    CAPTURE(seed);
+    std::string reference;
+    for (int threads : {1, 2, 4}) {
+      CAPTURE(threads);
+      Sim sim = make_block(seed, 11);
+      sim.options().threads = threads;
+      for (int s = 0; s < 2000; ++s) sim.step(1e-6);
+      // Several chunks of contacts and of particles, so the parallel paths really run.
+      CHECK(sim.contact_count() > 2 * core::kChunkSize);
+      CHECK(sim.particles().size() > core::kChunkSize);
+      CHECK(sim.cracks().size() > 50);
+      io::save_checkpoint(sim, file);  // every column, contact state, crack, tally and the step count
+      if (threads == 1) reference = file_bytes(file);
+      else CHECK(file_bytes(file) == reference);
+    }
+  }
+  std::filesystem::remove(file);
+}
+
+TEST_CASE("two runs of the same scene write the same checkpoint bytes (no uninitialised padding)") {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_padding.bin";
+  std::string first;
+  for (int run = 0; run < 2; ++run) {
+    Sim sim = make_scene(8);
+    for (int s = 0; s < 500; ++s) sim.step(1e-6);
+    REQUIRE(sim.cracks().size() > 0);
+    io::save_checkpoint(sim, file);
+    if (run == 0) first = file_bytes(file);
+    else CHECK(file_bytes(file) == first);
+  }
   std::filesystem::remove(file);
 }

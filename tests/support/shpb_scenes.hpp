@@ -15,19 +15,20 @@ using ShpbPlaten = boundary::BarInterface<contact::Linear>;
 using BondedShpbSim = Simulation<ContactLaws<contact::Linear, contact::LinearParallelBond>, integrator::VelocityVerlet,
                                  ShpbPlaten, ShpbPlaten>;
 
-/// A 6×4×4 bonded lattice (r = 1 mm) whose bonds break under the pulse, so the resumed part
-/// has cracks, contacts that open and close, and platen contacts that change.
-inline BondedShpbSim breaking_lattice() {
+/// A length×side×side bonded lattice (r = 1 mm, 6×4×4 by default) whose bonds break under the
+/// pulse, so the resumed part has cracks, contacts that open and close, and platen contacts
+/// that change.
+inline BondedShpbSim breaking_lattice(int length = 6, int side = 4) {
   core::ParticleStore store;
-  const double r = 1e-3, s = 2 * r;
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 4; ++j)
-      for (int k = 0; k < 4; ++k) {
+  const double r = 1e-3, s = 2 * r, middle = 0.5 * (side - 1);
+  for (int i = 0; i < length; ++i)
+    for (int j = 0; j < side; ++j)
+      for (int k = 0; k < side; ++k) {
         // Jittered by up to ±0.1 r, so contacts are oblique and bonds fail in tension and shear.
         const double h = std::sin(12.9898 * i + 78.233 * j + 37.719 * k) * 43758.5453;
         const double u = h - std::floor(h), v = 10 * h - std::floor(10 * h), w = 100 * h - std::floor(100 * h);
-        store.add_ball(ball({(i + 0.5) * s + 0.2 * r * (u - 0.5), (j - 1.5) * s + 0.2 * r * (v - 0.5),
-                             (k - 1.5) * s + 0.2 * r * (w - 0.5)},
+        store.add_ball(ball({(i + 0.5) * s + 0.2 * r * (u - 0.5), (j - middle) * s + 0.2 * r * (v - 0.5),
+                             (k - middle) * s + 0.2 * r * (w - 0.5)},
                             r, 3000.0));
       }
   contact::LinearParallelBondParams bond;

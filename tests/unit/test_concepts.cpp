@@ -97,6 +97,7 @@ struct VerletWithoutTrait {
   static constexpr bool synchronized_velocities = true;
   integrator::VelocityVerlet inner;
   void start(Store& p, double dt) { inner.start(p, dt); }
+  void set_threads(int n) { inner.set_threads(n); }
   void pre_force(Store& p, double dt) { inner.pre_force(p, dt); }
   void post_force(Store& p, double dt) { inner.post_force(p, dt); }
   double max_speed_squared() const { return inner.max_speed_squared(); }
@@ -171,6 +172,7 @@ struct NonClearingVerlet {
   static constexpr bool clears_forces = false;
   integrator::VelocityVerlet inner;
   void start(Store& p, double dt) { inner.start(p, dt); }
+  void set_threads(int n) { inner.set_threads(n); }
   void pre_force(Store& p, double dt) {
     const std::vector<double> fx(p.fx.begin(), p.fx.end()), fy(p.fy.begin(), p.fy.end()),
         fz(p.fz.begin(), p.fz.end());

@@ -122,11 +122,13 @@ constexpr bool is_tensile(BreakMode m) { return m == BreakMode::tension || m == 
 struct BondBreak {
   bool pending = false;               ///< set by force(); the engine clears it after reading
   BreakMode mode = BreakMode::none;
+  std::uint8_t padding[6] = {};  ///< explicit padding, zero: a saved state has the same bytes on every run
   double sigma = 0.0;     ///< σ̄ [Pa], peripheral normal stress at break, tension positive
   double tau = 0.0;       ///< τ̄ [Pa], peripheral shear stress at break
   double strength = 0.0;  ///< the strength exceeded [Pa]: σc (tension), τ̄c (shear), γσc (softening)
   double energy = 0.0;    ///< bond strain energy released [J], updated values of the break step
 };
+static_assert(sizeof(BondBreak) == 8 + 4 * sizeof(double), "BondBreak has hidden padding");
 
 /// A BondBreak read back as bytes (a checkpoint) holds a valid flag and mode.
 inline bool checkpoint_valid(const BondBreak& b) {

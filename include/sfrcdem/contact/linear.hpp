@@ -83,7 +83,9 @@ struct LinearState {
   /// bond is installed stress free (BondInstall::stress_free), so the installed overlap is the
   /// zero-force reference; kept for the life of the contact.
   bool incremental = false;
+  std::uint8_t padding[5] = {};  ///< explicit padding, zero: a saved state has the same bytes on every run
 };
+static_assert(sizeof(LinearState) == 3 * sizeof(Vec3) + 5 * sizeof(double) + 8, "LinearState has hidden padding");
 
 /// A LinearState read back as bytes (a checkpoint, io/binary.hpp) holds valid flags.
 inline bool checkpoint_valid(const LinearState& s) {

@@ -110,8 +110,12 @@ struct LinearParallelBondState {
   float tensile_factor = 1.0f;              ///< this bond's σ̄c / the group's (bond_strength_scatter)
   float cohesion_factor = 1.0f;             ///< this bond's c̄ / the group's
   BondStatus status = BondStatus::never_bonded;
+  std::uint8_t padding[7] = {};  ///< explicit padding, zero: a saved state has the same bytes on every run
   BondBreak last_break;                     ///< filled on the break step; the engine clears `pending`
 };
+static_assert(sizeof(LinearParallelBondState) ==
+                  sizeof(LinearState) + sizeof(BondSection) + 4 * sizeof(double) + 2 * sizeof(Vec3) + 16 + sizeof(BondBreak),
+              "LinearParallelBondState has hidden padding");
 
 /// A LinearParallelBondState read back as bytes (a checkpoint) holds valid flags and kinds.
 inline bool checkpoint_valid(const LinearParallelBondState& s) {
@@ -306,7 +310,8 @@ struct LinearParallelBond {
     const double energy_old = bond_energy(s, fn_old, fs_old, mt_old, mb_old);
     const double work = -0.5 * (fn_old * n + fs_old).dot(dd) - 0.5 * (mt_old * n + mb_old).dot(dth);
     tally.broken += energy_old + work;
-    s.last_break = {true, mode, str.sigma, str.tau, exceeded, bond_energy(s, fn, fs, mt, mb)};
+    s.last_break = {.pending = true, .mode = mode, .sigma = str.sigma, .tau = str.tau, .strength = exceeded,
+                    .energy = bond_energy(s, fn, fs, mt, mb)};
     s.status = mode == BreakMode::tension ? BondStatus::broken_tension : BondStatus::broken_shear;
     clear_bond(s);
     return {};

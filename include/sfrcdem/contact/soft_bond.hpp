@@ -148,8 +148,12 @@ struct SoftBondState {
   BondStatus status = BondStatus::never_bonded;
   bool bending_slip = false;           ///< PFC sb_slipb (unbonded, moment resistance on)
   bool twisting_slip = false;          ///< PFC sb_slipt
+  std::uint8_t padding[5] = {};  ///< explicit padding, zero: a saved state has the same bytes on every run
   BondBreak last_break;                ///< filled on the removal step; the engine clears `pending`
 };
+static_assert(sizeof(SoftBondState) == sizeof(LinearState) + sizeof(BondSection) + 6 * sizeof(double) + 2 * sizeof(Vec3) + 8 +
+                  sizeof(BondBreak),
+              "SoftBondState has hidden padding");
 
 /// A SoftBondState read back as bytes (a checkpoint) holds valid flags and kinds.
 inline bool checkpoint_valid(const SoftBondState& s) {
@@ -480,7 +484,8 @@ struct SoftBond {
     const Vec3 moment_kept = s.twisting_moment * n + s.bending_moment;
     const double work_kept = -0.5 * (force_old + force_kept).dot(dd) - 0.5 * (moment_old + moment_kept).dot(dth);
     tally.broken += energy_old + work_kept - energy_after - softening;
-    s.last_break = {true, mode, str.sigma, str.tau, exceeded, energy_new - energy_after};
+    s.last_break = {.pending = true, .mode = mode, .sigma = str.sigma, .tau = str.tau, .strength = exceeded,
+                    .energy = energy_new - energy_after};
     s.status = mode == BreakMode::shear       ? BondStatus::broken_shear
                : mode == BreakMode::tension   ? BondStatus::broken_tension
                                               : BondStatus::broken_softening;

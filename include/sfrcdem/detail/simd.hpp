@@ -1,7 +1,9 @@
 #pragma once
 // The one header that includes xsimd. Particle loops step through the padded columns of
 // core::ParticleStore in whole batches (the padding is a multiple of every batch width).
+#include <algorithm>
 #include <limits>
+#include <vector>
 
 #include <xsimd/xsimd.hpp>
 
@@ -29,6 +31,13 @@ inline double reduce_max(const Batch& b) {
 /// `value`, or NaN if `probe` is not finite (a non-finite state must reach the checks).
 inline double with_nan_of(double value, double probe) {
   return probe - probe == 0.0 ? value : std::numeric_limits<double>::quiet_NaN();
+}
+/// with_nan_of over per-chunk partials: the largest value, NaN if the probes' sum (in chunk
+/// order) is not finite.
+inline double with_nan_of_chunks(const std::vector<double>& values, const std::vector<double>& probes) {
+  double value = 0.0, probe = 0.0;
+  for (std::size_t k = 0; k < values.size(); ++k) value = std::max(value, values[k]), probe += probes[k];
+  return with_nan_of(value, probe);
 }
 
 }  // namespace sfrcdem::detail

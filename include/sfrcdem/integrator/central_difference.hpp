@@ -5,7 +5,10 @@
 // (YADE's estimate of v^n). The same for moments and angular velocities. Damping energy
 // E_damp += −F_d·v^{n+½}·dt (≥ 0). With α = 0 the trajectory is that of velocity Verlet; the
 // velocities held between steps are the half-step ones.
+#include <vector>
+
 #include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/parallel.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/detail/simd.hpp"
 #include "sfrcdem/integrator/clump_motion.hpp"
@@ -36,12 +39,19 @@ class CentralDifference {
     if (p.clumps.size()) clump_motion::leapfrog_start(p, dt);
   }
 
+  /// Threads of the particle passes (chunked, core/parallel.hpp: same bits for any count).
+  void set_threads(int threads) { threads_ = threads; }
+
   /// Drift and zero the force columns (used up by the last post_force) in one pass.
   void pre_force(core::ParticleStore& p, double dt) {
     using detail::Batch;
     const Batch d(dt), zero(0.0);
+    const std::size_t n = p.padded_size(), chunks = core::chunk_count(n);
+    chunk_fastest_.resize(chunks), chunk_probe_.resize(chunks);
+    core::for_each_chunk(chunks, threads_, [&](std::size_t k) {
     Batch fastest(0.0), probe(0.0);
-    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+    const core::ChunkRange r = core::chunk_range(k, n);
+    for (std::size_t i = r.first; i < r.last; i += detail::kBatchSize) {
       const Batch vx = detail::load(&p.vx[i]), vy = detail::load(&p.vy[i]), vz = detail::load(&p.vz[i]);
       const Batch x = detail::load(&p.x[i]) + d * vx, y = detail::load(&p.y[i]) + d * vy;
       const Batch z = detail::load(&p.z[i]) + d * vz;
@@ -50,7 +60,9 @@ class CentralDifference {
       fastest = detail::max(fastest, vx * vx + vy * vy + vz * vz);
       probe += x + y + z;  // carries any NaN position to the result
     }
-    max_speed_squared_ = detail::with_nan_of(detail::reduce_max(fastest), detail::reduce_add(probe));
+    chunk_fastest_[k] = detail::reduce_max(fastest), chunk_probe_[k] = detail::reduce_add(probe);
+    });
+    max_speed_squared_ = detail::with_nan_of_chunks(chunk_fastest_, chunk_probe_);
     if (p.clumps.size()) clump_motion::drift(p, dt);
   }
   static constexpr bool clears_forces = true;
@@ -64,6 +76,9 @@ class CentralDifference {
     }
     using detail::Batch;
     const Batch d(dt), half(0.5 * dt), alpha(alpha_);
+    const std::size_t n = p.padded_size(), chunks = core::chunk_count(n);
+    chunk_dissipated_.resize(chunks);
+    core::for_each_chunk(chunks, threads_, [&](std::size_t k) {
     Batch dissipated(0.0), own(0.0);
     alignas(64) double own_lanes[detail::kBatchSize];
     auto update = [&](double* v, const double* f, const Batch& inv) {
@@ -74,7 +89,8 @@ class CentralDifference {
       detail::store(v, v_new);
       dissipated -= damping * v_new * d * own;
     };
-    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+    const core::ChunkRange r = core::chunk_range(k, n);
+    for (std::size_t i = r.first; i < r.last; i += detail::kBatchSize) {
       // Only free balls book their damping here: a fixed ball's velocity is imposed, and a
       // pebble keeps its clump's inverse mass (for the contact laws) but its kick is overwritten
       // by the clump, whose own damping damped_kick books. Counting pebbles too booked the
@@ -90,7 +106,9 @@ class CentralDifference {
       update(&p.wy[i], &p.ty[i], ii);
       update(&p.wz[i], &p.tz[i], ii);
     }
-    damping_energy_ += detail::reduce_add(dissipated);
+    chunk_dissipated_[k] = detail::reduce_add(dissipated);
+    });
+    for (const double e : chunk_dissipated_) damping_energy_ += e;  // chunk order: same sum for any thread count
     if (p.clumps.size()) {
       damping_energy_ += clump_motion::damped_kick(p, dt, alpha_);
       constraint_work_ += dt * clump_motion::fixed_clump_power(p);
@@ -111,6 +129,8 @@ class CentralDifference {
   double damping_energy_ = 0.0;
   double constraint_work_ = 0.0;
   double max_speed_squared_ = 0.0;
+  int threads_ = 1;
+  std::vector<double> chunk_fastest_, chunk_probe_, chunk_dissipated_;  ///< per-chunk partials (scratch)
 };
 
 }  // namespace sfrcdem::integrator

@@ -5,6 +5,10 @@
 // term dt²/(8m)·(|F^{n+1}|² − |F^n|²) (docs/energy.md). No damping: this is the scheme for
 // dynamics and for energy checks. Balls rotate with the isotropic inertia, ω ← ω + ½dt·M/I.
 // The first half-kick of a run uses the force left in the store (zero for a fresh store).
+#include <algorithm>
+#include <vector>
+
+#include "sfrcdem/core/parallel.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/detail/simd.hpp"
 #include "sfrcdem/integrator/clump_motion.hpp"
@@ -16,6 +20,8 @@ class VelocityVerlet {
   static constexpr bool synchronized_velocities = true;
   static constexpr const char* name = "velocity_verlet";
 
+  /// Threads of the particle passes (chunked, core/parallel.hpp: same bits for any count).
+  void set_threads(int threads) { threads_ = threads; }
   void pre_force(core::ParticleStore& p, double dt) {
     book_constraint_work(p, dt);
     max_speed_squared_ = kick_drift_clear(p, 0.5 * dt, dt);
@@ -44,10 +50,13 @@ class VelocityVerlet {
   double constraint_work() const { return constraint_work_; }
 
  private:
-  static void kick(core::ParticleStore& p, double h) {
+  void kick(core::ParticleStore& p, double h) const {
     using detail::Batch;
     const Batch hb(h);
-    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+    const std::size_t n = p.padded_size();
+    core::for_each_chunk(core::chunk_count(n), threads_, [&](std::size_t k) {
+    const core::ChunkRange r = core::chunk_range(k, n);
+    for (std::size_t i = r.first; i < r.last; i += detail::kBatchSize) {
       const Batch im = detail::load(&p.inv_mass[i]), ii = detail::load(&p.inv_inertia[i]);
       detail::store(&p.vx[i], detail::load(&p.vx[i]) + hb * detail::load(&p.fx[i]) * im);
       detail::store(&p.vy[i], detail::load(&p.vy[i]) + hb * detail::load(&p.fy[i]) * im);
@@ -56,13 +65,18 @@ class VelocityVerlet {
       detail::store(&p.wy[i], detail::load(&p.wy[i]) + hb * detail::load(&p.ty[i]) * ii);
       detail::store(&p.wz[i], detail::load(&p.wz[i]) + hb * detail::load(&p.tz[i]) * ii);
     }
+    });
   }
   /// v += h·F/m, ω += h·M/I, x += dt·v, F = M = 0, in one pass; returns max |v|².
-  static double kick_drift_clear(core::ParticleStore& p, double h, double dt) {
+  double kick_drift_clear(core::ParticleStore& p, double h, double dt) {
     using detail::Batch;
     const Batch hb(h), d(dt), zero(0.0);
+    const std::size_t n = p.padded_size(), chunks = core::chunk_count(n);
+    chunk_fastest_.resize(chunks), chunk_probe_.resize(chunks);
+    core::for_each_chunk(chunks, threads_, [&](std::size_t k) {
     Batch fastest(0.0), probe(0.0);
-    for (std::size_t i = 0; i < p.padded_size(); i += detail::kBatchSize) {
+    const core::ChunkRange r = core::chunk_range(k, n);
+    for (std::size_t i = r.first; i < r.last; i += detail::kBatchSize) {
       const Batch im = detail::load(&p.inv_mass[i]), ii = detail::load(&p.inv_inertia[i]);
       const Batch vx = detail::load(&p.vx[i]) + hb * detail::load(&p.fx[i]) * im;
       const Batch vy = detail::load(&p.vy[i]) + hb * detail::load(&p.fy[i]) * im;
@@ -78,7 +92,9 @@ class VelocityVerlet {
       fastest = detail::max(fastest, vx * vx + vy * vy + vz * vz);
       probe += x + y + z;  // carries any NaN position to the result
     }
-    return detail::with_nan_of(detail::reduce_max(fastest), detail::reduce_add(probe));
+    chunk_fastest_[k] = detail::reduce_max(fastest), chunk_probe_[k] = detail::reduce_add(probe);
+    });
+    return detail::with_nan_of_chunks(chunk_fastest_, chunk_probe_);
   }
 
   static void drift(core::ParticleStore& p, double dt) {
@@ -102,6 +118,8 @@ class VelocityVerlet {
 
   double constraint_work_ = 0.0;
   double max_speed_squared_ = 0.0;
+  int threads_ = 1;
+  std::vector<double> chunk_fastest_, chunk_probe_;  ///< per-chunk partials (scratch)
 };
 
 }  // namespace sfrcdem::integrator

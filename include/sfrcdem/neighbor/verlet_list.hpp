@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/parallel.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 
 namespace sfrcdem::neighbor {
@@ -52,8 +53,9 @@ class VerletList {
 
   /// Rebuilds the list. `excluded(i, j)` removes pairs that can never be in contact (two
   /// pebbles of one clump).
+  /// `threads`: of the pair search (core/parallel.hpp); the list is the same for any count.
   template <class Excluded>
-  void build(const core::ParticleStore& p, Excluded&& excluded) {
+  void build(const core::ParticleStore& p, Excluded&& excluded, int threads) {
     const std::size_t n = p.size();
     built_size_ = n;
     x0_.assign(p.x.begin(), p.x.begin() + n);
@@ -114,36 +116,54 @@ class VerletList {
       for (std::size_t i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
     }
 
-    row_.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::uint32_t ci = cell_of_[i];
-      const long cx = ci % dims[0], cy = (ci / dims[0]) % dims[1], cz = ci / (dims[0] * dims[1]);
-      const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
-      row_.clear();
-      for (long dz = -1; dz <= 1; ++dz) {
-        const long zz = cz + dz;
-        if (zz < 0 || zz >= dims[2]) continue;
-        for (long dy = -1; dy <= 1; ++dy) {
-          const long yy = cy + dy;
-          if (yy < 0 || yy >= dims[1]) continue;
-          for (long dx = -1; dx <= 1; ++dx) {
-            const long xx = cx + dx;
-            if (xx < 0 || xx >= dims[0]) continue;
-            const std::size_t c = static_cast<std::size_t>((zz * dims[1] + yy) * dims[0] + xx);
-            for (std::uint32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-              const std::uint32_t j = sorted_[s];
-              if (j <= i) continue;
-              const double ddx = p.x[j] - xi, ddy = p.y[j] - yi, ddz = p.z[j] - zi;
-              const double reach = ri + p.radius[j] + skin_;
-              if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach && !excluded(i, j)) row_.push_back(j);
+    // Each particle's row (its neighbours j > i, sorted) depends on nothing but the positions,
+    // so chunks of particles fill their rows in parallel and are joined in chunk order.
+    const std::size_t chunks = core::chunk_count(n);
+    if (chunk_rows_.size() < chunks) chunk_rows_.resize(chunks);
+    core::for_each_chunk(chunks, threads, [&](std::size_t k) {
+      std::vector<std::uint32_t>& out = chunk_rows_[k];
+      out.clear();
+      std::vector<std::uint32_t> row;
+      const core::ChunkRange r = core::chunk_range(k, n);
+      for (std::size_t i = r.first; i < r.last; ++i) {
+        const std::uint32_t ci = cell_of_[i];
+        const long cx = ci % dims[0], cy = (ci / dims[0]) % dims[1], cz = ci / (dims[0] * dims[1]);
+        const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+        row.clear();
+        for (long dz = -1; dz <= 1; ++dz) {
+          const long zz = cz + dz;
+          if (zz < 0 || zz >= dims[2]) continue;
+          for (long dy = -1; dy <= 1; ++dy) {
+            const long yy = cy + dy;
+            if (yy < 0 || yy >= dims[1]) continue;
+            for (long dx = -1; dx <= 1; ++dx) {
+              const long xx = cx + dx;
+              if (xx < 0 || xx >= dims[0]) continue;
+              const std::size_t c = static_cast<std::size_t>((zz * dims[1] + yy) * dims[0] + xx);
+              for (std::uint32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
+                const std::uint32_t j = sorted_[s];
+                if (j <= i) continue;
+                const double ddx = p.x[j] - xi, ddy = p.y[j] - yi, ddz = p.z[j] - zi;
+                const double reach = ri + p.radius[j] + skin_;
+                if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach && !excluded(i, j)) row.push_back(j);
+              }
             }
           }
         }
+        std::sort(row.begin(), row.end());
+        out.insert(out.end(), row.begin(), row.end());
+        offsets_[i + 1] = static_cast<std::uint32_t>(row.size());
       }
-      std::sort(row_.begin(), row_.end());
-      neighbors_.insert(neighbors_.end(), row_.begin(), row_.end());
-      offsets_[i + 1] = static_cast<std::uint32_t>(neighbors_.size());
-    }
+    });
+    for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
+    neighbors_.resize(offsets_[n]);
+    core::for_each_chunk(chunks, threads, [&](std::size_t k) {
+      std::copy(chunk_rows_[k].begin(), chunk_rows_[k].end(), neighbors_.begin() + offsets_[core::chunk_range(k, n).first]);
+    });
+  }
+  template <class Excluded>
+  void build(const core::ParticleStore& p, Excluded&& excluded) {
+    build(p, excluded, 1);
   }
 
   void build(const core::ParticleStore& p) {
@@ -168,8 +188,10 @@ class VerletList {
   }
 
   std::size_t bytes() const {
+    std::size_t rows = 0;
+    for (const auto& r : chunk_rows_) rows += r.capacity();
     return (offsets_.capacity() + neighbors_.capacity() + cell_of_.capacity() + cell_start_.capacity() +
-            sorted_.capacity() + row_.capacity()) * sizeof(std::uint32_t) +
+            sorted_.capacity() + rows) * sizeof(std::uint32_t) +
            (x0_.capacity() + y0_.capacity() + z0_.capacity()) * sizeof(double);
   }
 
@@ -179,7 +201,8 @@ class VerletList {
   std::size_t builds_ = 0;
   std::vector<double> x0_, y0_, z0_;
   std::vector<std::uint32_t> offsets_, neighbors_;
-  std::vector<std::uint32_t> cell_of_, cell_start_, sorted_, row_;
+  std::vector<std::uint32_t> cell_of_, cell_start_, sorted_;
+  std::vector<std::vector<std::uint32_t>> chunk_rows_;  ///< per-chunk rows of the last build (scratch)
 };
 
 }  // namespace sfrcdem::neighbor

@@ -17,6 +17,7 @@ struct CrackEvent {
   std::uint64_t step = 0;
   double time = 0.0;                    ///< [s]
   contact::BreakMode mode = contact::BreakMode::none;
+  std::uint8_t padding[7] = {};  ///< explicit padding, zero: a saved state has the same bytes on every run
   Vec3 position = Vec3::Zero();         ///< contact point x_c [m]
   Vec3 normal = Vec3::UnitZ();          ///< crack-plane normal = contact normal
   double radius = 0.0;                  ///< bond radius R̄ [m] (crack disk of area πR̄²)
@@ -28,6 +29,7 @@ struct CrackEvent {
   double strength = 0.0;                ///< strength exceeded [Pa]
   double energy = 0.0;                  ///< bond strain energy released [J]
 };
+static_assert(sizeof(CrackEvent) == sizeof(std::uint64_t) + 6 * sizeof(double) + 2 * sizeof(Vec3) + 8 + 24, "CrackEvent has hidden padding");
 
 /// A CrackEvent read back as bytes (a checkpoint) holds a valid mode.
 inline bool checkpoint_valid(const CrackEvent& e) {

@@ -479,14 +479,16 @@ class Bar {
             "<= the stable step Δx/c0 = " + sfrcdem::detail::format_value(stable_dt_) + " s (Courant <= 1)", dt);
   }
 
-  // Internal forces f_i^n = −(K u^n)_i.
+  // Internal forces f_i^n = −(K u^n)_i = T_i − T_{i−1}, T_j the tension of cell j; one pass,
+  // with the arithmetic of adding each cell's ±T to zeroed nodes (so the same bits).
   void begin_step_() {
-    std::fill(f_.begin(), f_.end(), 0.0);
-    for (int j = 0; j < cells_; ++j) {
-      const double tension = stiffness_[j] * (u_[j + 1] - u_[j]);
-      f_[j] += tension;
-      f_[j + 1] -= tension;
+    double left = 0.0;  // T_{i−1}
+    for (int i = 0; i < cells_; ++i) {
+      const double tension = stiffness_[i] * (u_[i + 1] - u_[i]);
+      f_[i] = i == 0 ? 0.0 + tension : (0.0 - left) + tension;
+      left = tension;
     }
+    f_[cells_] = 0.0 - left;
   }
 
   double internal_force_(End e) const { return f_[node_(e)]; }
@@ -544,8 +546,12 @@ class Bar {
 
   // Interior kick, drift, clock, gauges.
   void finish_step_(double dt) {
-    for (int i = 1; i < cells_; ++i) v_[i] += dt * f_[i] * inv_mass_[i];
-    for (int i = 0; i <= cells_; ++i) u_[i] += dt * v_[i];
+    u_[0] += dt * v_[0];
+    for (int i = 1; i < cells_; ++i) {
+      v_[i] += dt * f_[i] * inv_mass_[i];
+      u_[i] += dt * v_[i];
+    }
+    u_[cells_] += dt * v_[cells_];
     last_dt_ = dt;
     t_ += dt;
     ++steps_;
