@@ -738,10 +738,32 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
           outcomes_[c] = evaluate(c, tally, loads_[c]);
       });
       for (std::size_t k = 0; k < chunks; ++k) add_chunk_tally(chunk_tallies_.data() + k * stride);
-      // Forces and torques are disjoint columns: one thread each, both in contact order.
-      core::for_each_chunk(2, options_.threads, [&](std::size_t task) {
-        for (std::size_t c = 0; c < m; ++c)
-          task == 0 ? apply_force(c, outcomes_[c], loads_[c]) : apply_torque(c, outcomes_[c], loads_[c]);
+      // Each thread adds to the particles of its own range (the range its integrator chunks
+      // cover), every contact in contact order: a particle's sums are the serial ones.
+      const std::size_t tasks = static_cast<std::size_t>(core::threads_used(options_.threads));
+      const std::size_t particle_chunks = core::chunk_count(p.size());
+      core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
+        const std::size_t lo = particle_chunks * t / tasks * core::kChunkSize;
+        const std::size_t hi = particle_chunks * (t + 1) / tasks * core::kChunkSize;
+        for (std::size_t c = 0; c < m; ++c) {
+          const ContactOutcome outcome = outcomes_[c];
+          if (outcome == ContactOutcome::released) {
+            if (t == 0) removals_.push_back(c);
+            continue;
+          }
+          const std::uint32_t a = cl.i[c], b = cl.j[c];
+          const ContactLoad& load = loads_[c];
+          if constexpr (L::bonded)
+            if (t == 0 && outcome == ContactOutcome::cracked) log_crack<L>(cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
+          if (a >= lo && a < hi) {
+            p.fx[a] -= load.force.x(), p.fy[a] -= load.force.y(), p.fz[a] -= load.force.z();
+            p.add_torque(a, load.torque_a);
+          }
+          if (b >= lo && b < hi) {
+            p.fx[b] += load.force.x(), p.fy[b] += load.force.y(), p.fz[b] += load.force.z();
+            p.add_torque(b, load.torque_b);
+          }
+        }
       });
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
