@@ -32,6 +32,7 @@
 #include "sfrcdem/observe/progress.hpp"
 #include "sfrcdem/observe/stability_guard.hpp"
 #include "sfrcdem/simulation_options.hpp"
+#include "sfrcdem/time_step.hpp"
 
 namespace sfrcdem {
 
@@ -99,6 +100,11 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       using L = std::tuple_element_t<I, std::tuple<Laws...>>;
       f.template operator()<L>(std::get<I>(contacts_), groups_.template params<I>());
     });
+  }
+  /// Calls f(boundary) for every boundary, in declaration order.
+  template <class F>
+  void visit_boundaries(F&& f) const {
+    std::apply([&](const auto&... b) { (f(b), ...); }, boundaries_);
   }
   const neighbor::VerletList& neighbors() const { return neighbors_; }
   const observe::CrackLog& cracks() const { return cracks_; }
@@ -232,71 +238,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   }
 
   // ---- time step ------------------------------------------------------------------------
-  /// dt_crit = min over free bodies of √(m_i/k_tran) and √(I_i/k_rot) (docs/model.md §4.5), from the
-  /// current contacts (walls included).
-  TimeStepEstimate critical_time_step() const {
-    const std::size_t n = particles_.size();
-    std::vector<double> kt(n, 0.0), kr(n, 0.0), ks(n, 0.0), kb(n, 0.0);
-    for_each_law([&]<std::size_t I>() {
-      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-      const auto& cl = std::get<I>(contacts_);
-      const auto& params = groups_.template params<I>();
-      for (std::size_t c = 0; c < cl.size(); ++c) {
-        const contact::ContactStiffness s = L::stiffness(params[cl.params[c]], cl.state[c]);
-        const std::uint32_t a = cl.i[c], b = cl.j[c];
-        kt[a] += s.translational, kt[b] += s.translational;
-        ks[a] += s.shear, ks[b] += s.shear;
-        kb[a] += s.rotational, kb[b] += s.rotational;
-        kr[a] += s.rotational + s.shear * particles_.radius[a] * particles_.radius[a];
-        kr[b] += s.rotational + s.shear * particles_.radius[b] * particles_.radius[b];
-      }
-    });
-    std::apply([&](const auto&... b) {
-      (b.add_stiffness(particles_, kt, kr), ...);
-    }, boundaries_);
-    TimeStepEstimate e;
-    // A clump sums its pebbles' stiffnesses. Rotation is bounded per principal axis a: a force
-    // on a pebble's surface has a lever about a of at most the centre's distance from the axis
-    // plus the radius. (One lever |d_p| + r_p for all axes would pair a long fibre's small
-    // moment about its own axis with its half length: ~(L/r)² too small a step.)
-    const core::ClumpStore& clumps = particles_.clumps;
-    for (std::size_t b = 0; b < clumps.size(); ++b) {
-      if (clumps.fixed[b]) continue;
-      double k_t = 0.0;
-      Vec3 k_r = Vec3::Zero();
-      for (std::uint32_t k = 0; k < clumps.pebble_count[b]; ++k) {
-        const std::size_t i = clumps.first_pebble[b] + k;
-        const Vec3& d = clumps.offset[clumps.first_offset[b] + k];  // body (principal) frame
-        k_t += kt[i];
-        for (int a = 0; a < 3; ++a) {
-          const double lever = std::sqrt(std::max(0.0, d.squaredNorm() - d[a] * d[a])) + particles_.radius[i];
-          k_r[a] += kb[i] + (ks[i] + kt[i]) * lever * lever;
-        }
-      }
-      const std::size_t first = clumps.first_pebble[b];
-      if (k_t > 0) {
-        const double t = std::sqrt(clumps.body[b].mass / k_t);
-        if (t < e.critical) e = {t, first, false};
-      }
-      for (int a = 0; a < 3; ++a)
-        if (k_r[a] > 0) {
-          const double t = std::sqrt(clumps.body[b].principal_inertia[a] / k_r[a]);
-          if (t < e.critical) e = {t, first, true};
-        }
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (particles_.fixed[i] != core::kFree) continue;
-      if (kt[i] > 0) {
-        const double t = std::sqrt(particles_.inertial_mass(i) / kt[i]);
-        if (t < e.critical) e = {t, i, false};
-      }
-      if (kr[i] > 0) {
-        const double t = std::sqrt(particles_.density_scale[i] * particles_.inertia[i] / kr[i]);
-        if (t < e.critical) e = {t, i, true};
-      }
-    }
-    return e;
-  }
+  /// dt_crit from the current contacts, walls included (time_step.hpp).
+  TimeStepEstimate critical_time_step() const { return estimate_critical_time_step(*this); }
 
   /// Throws SimulationError naming the limiting particle if dt > safety·dt_crit.
   void check_time_step(double dt) const {
@@ -672,18 +615,26 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         if (L::break_record(cl.state[c]).pending) return ContactOutcome::cracked;
       return ContactOutcome::acting;
     };
-    auto apply_force = [&](std::size_t c, ContactOutcome outcome, const ContactLoad& load) {
-      if (outcome == ContactOutcome::released) return removals_.push_back(c);
+    // Adds contact c's load to its particles that lie in [lo, hi); `book` also queues its
+    // removal or logs its crack (one caller per contact does). Every path adds to a particle
+    // in contact order, so its sums are the same bits whichever range covers it.
+    auto apply = [&](std::size_t c, ContactOutcome outcome, const ContactLoad& load, std::size_t lo, std::size_t hi,
+                     bool book) {
+      if (outcome == ContactOutcome::released) {
+        if (book) removals_.push_back(c);
+        return;
+      }
       const std::uint32_t a = cl.i[c], b = cl.j[c];
       if constexpr (L::bonded)
-        if (outcome == ContactOutcome::cracked) log_crack<L>(cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
-      p.fx[a] -= load.force.x(), p.fy[a] -= load.force.y(), p.fz[a] -= load.force.z();
-      p.fx[b] += load.force.x(), p.fy[b] += load.force.y(), p.fz[b] += load.force.z();
-    };
-    auto apply_torque = [&](std::size_t c, ContactOutcome outcome, const ContactLoad& load) {
-      if (outcome == ContactOutcome::released) return;
-      p.add_torque(cl.i[c], load.torque_a);
-      p.add_torque(cl.j[c], load.torque_b);
+        if (book && outcome == ContactOutcome::cracked) log_crack<L>(cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
+      if (a >= lo && a < hi) {
+        p.fx[a] -= load.force.x(), p.fy[a] -= load.force.y(), p.fz[a] -= load.force.z();
+        p.add_torque(a, load.torque_a);
+      }
+      if (b >= lo && b < hi) {
+        p.fx[b] += load.force.x(), p.fy[b] += load.force.y(), p.fz[b] += load.force.z();
+        p.add_torque(b, load.torque_b);
+      }
     };
     auto add_chunk_tally = [&](const contact::EnergyTally* tally) {
       for (std::size_t g = 0; g < n_groups; ++g) tallies_[g] += tally[g];
@@ -697,9 +648,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         std::fill(chunk_tallies_.begin(), chunk_tallies_.end(), contact::EnergyTally{});
         for (std::size_t c = k * core::kChunkSize; c < std::min(m, (k + 1) * core::kChunkSize); ++c) {
           ContactLoad load;
-          const ContactOutcome outcome = evaluate(c, chunk_tallies_.data(), load);
-          apply_force(c, outcome, load);
-          apply_torque(c, outcome, load);
+          apply(c, evaluate(c, chunk_tallies_.data(), load), load, 0, p.size(), true);
         }
         add_chunk_tally(chunk_tallies_.data());
       }
@@ -719,25 +668,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
         const std::size_t lo = particle_chunks * t / tasks * core::kChunkSize;
         const std::size_t hi = particle_chunks * (t + 1) / tasks * core::kChunkSize;
-        for (std::size_t c = 0; c < m; ++c) {
-          const ContactOutcome outcome = outcomes_[c];
-          if (outcome == ContactOutcome::released) {
-            if (t == 0) removals_.push_back(c);
-            continue;
-          }
-          const std::uint32_t a = cl.i[c], b = cl.j[c];
-          const ContactLoad& load = loads_[c];
-          if constexpr (L::bonded)
-            if (t == 0 && outcome == ContactOutcome::cracked) log_crack<L>(cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
-          if (a >= lo && a < hi) {
-            p.fx[a] -= load.force.x(), p.fy[a] -= load.force.y(), p.fz[a] -= load.force.z();
-            p.add_torque(a, load.torque_a);
-          }
-          if (b >= lo && b < hi) {
-            p.fx[b] += load.force.x(), p.fy[b] += load.force.y(), p.fz[b] += load.force.z();
-            p.add_torque(b, load.torque_b);
-          }
-        }
+        for (std::size_t c = 0; c < m; ++c) apply(c, outcomes_[c], loads_[c], lo, hi, t == 0);
       });
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
