@@ -17,6 +17,7 @@
 #include <sfrcdem/core/error.hpp>
 #include <sfrcdem/core/parallel.hpp>
 #include <sfrcdem/io/json_params.hpp>
+#include <sfrcdem/observe/phase_times.hpp>
 
 namespace sfrcdem::examples {
 
@@ -103,6 +104,18 @@ inline std::vector<std::string> names(const io::Json& j, const std::string& path
     out.push_back(v.get<std::string>());
   }
   return out;
+}
+
+/// A simulation's wall time per phase of its steps (observe/phase_times.hpp) as results.json
+/// writes it: seconds per phase, the force kernel per law, and the steps timed.
+inline io::Json phase_times_json(const observe::PhaseTimes& t) {
+  io::Json j = io::Json::object();
+  for (std::size_t k = 0; k < t.seconds.size(); ++k) j[std::string(observe::PhaseTimes::names[k])] = t.seconds[k];
+  io::Json laws = io::Json::object();
+  for (std::size_t l = 0; l < t.law_names.size(); ++l) laws[t.law_names[l]] = t.law_seconds[l];
+  j["forces_by_law"] = laws;
+  j["steps"] = t.steps;
+  return j;
 }
 
 /// main() of an example: parses the arguments, prints the default config when asked, runs

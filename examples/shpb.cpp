@@ -439,7 +439,9 @@ int run(const examples::Options& opt) {
                  s.particles.size(), s.aggregates.size(), s.fibers.size(), source.built ? "built" : "loaded",
                  source.seconds, bonds);
 
-  // 3. The bars around it, and the test.
+  // 3. The bars around it, and the test. The DEM's own phase clock costs ten clock reads per
+  // coupled step (of milliseconds): on, so results.json can say where the time went.
+  sim.options().time_phases = true;
   Shpb test(sp, std::move(sim));
   test.set_specimen_probe(specimen::specimen_probe(s, sp.axis));  // core contacts, fragments, fibre stress
   if (!opt.quiet)
@@ -605,7 +607,10 @@ int run(const examples::Options& opt) {
         {"analysis_window_s", w.duration},
         {"platen_stiffness_usage", test.platen_stiffness_usage()},
         {"threads_requested", opt.threads},
-        {"threads_used", core::threads_used(opt.threads)}}},
+        {"threads_used", core::threads_used(opt.threads)},
+        // The DEM steps' wall time by phase (this process's steps); the rest of wall_time_s.shpb
+        // is the bars, the records and the checkpoints.
+        {"dem_phase_times_s", examples::phase_times_json(test.specimen().phase_times())}}},
       {"energy_j",
        {{"pulse", energy.input},
         {"bars", energy.bars},

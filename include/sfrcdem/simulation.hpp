@@ -29,6 +29,7 @@
 #include "sfrcdem/neighbor/verlet_list.hpp"
 #include "sfrcdem/observe/crack_log.hpp"
 #include "sfrcdem/observe/energy_ledger.hpp"
+#include "sfrcdem/observe/phase_times.hpp"
 #include "sfrcdem/observe/progress.hpp"
 #include "sfrcdem/observe/stability_guard.hpp"
 #include "sfrcdem/simulation_options.hpp"
@@ -67,6 +68,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     std::vector<std::string> names;
     for (const core::GroupEntry& g : groups_.groups()) names.push_back(g.name);
     cracks_.set_groups(std::move(names));
+    reset_phase_times();
   }
 
   // ---- access ---------------------------------------------------------------------------
@@ -107,6 +109,15 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     std::apply([&](const auto&... b) { (f(b), ...); }, boundaries_);
   }
   const neighbor::VerletList& neighbors() const { return neighbors_; }
+  /// Wall time per phase of step() since the last reset, while options().time_phases is on.
+  const observe::PhaseTimes& phase_times() const { return phase_times_; }
+  void reset_phase_times() {
+    phase_times_ = {};
+    for_each_law([&]<std::size_t I>() {
+      phase_times_.law_names.emplace_back(std::tuple_element_t<I, std::tuple<Laws...>>::name);
+    });
+    phase_times_.law_seconds.assign(law_count, 0.0);
+  }
   const observe::CrackLog& cracks() const { return cracks_; }
 
   /// Intact bonds per contact group (indexed like groups().groups()).
@@ -209,16 +220,26 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     if (!(dt > 0) || !std::isfinite(dt)) throw InputError("time step must be > 0 and finite, got " + detail::format_value(dt));
     if (!ledger_started_) start(dt);
     integrator_.set_threads(core::threads_used(options_.threads));
+    using Phase = observe::PhaseTimes::Phase;
+    clock_.begin(options_.time_phases);
     integrator_.pre_force(particles_, dt);
     time_ += dt;
     ++steps_;
+    clock_.lap(phase_times_, Phase::integrate);
     if (list_is_stale(dt)) rebuild(dt);
+    clock_.lap(phase_times_, Phase::neighbors);
     if constexpr (Integ::clears_forces) particles_.clumps.clear_direct();
     else particles_.clear_forces();
+    clock_.lap(phase_times_, Phase::integrate);
     detect_new_contacts(dt);
+    clock_.lap(phase_times_, Phase::detect);
     for_each_law([&]<std::size_t I>() { law_forces<I>(dt); });
     std::apply([&](auto&... b) { (b.apply(particles_, time_, dt), ...); }, boundaries_);
+    clock_.lap(phase_times_, Phase::boundaries);
     integrator_.post_force(particles_, dt);
+    clock_.lap(phase_times_, Phase::integrate);
+    if (clock_.running()) ++phase_times_.steps;
+    clock_.stop();
   }
 
   /// Runs `steps` steps of `dt` after checking dt against the stable time step.
@@ -229,7 +250,10 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     progress.start(steps);
     for (std::size_t s = 0; s < steps; ++s) {
       step(dt);
+      clock_.begin(options_.time_phases);
       observer(*this);
+      clock_.lap(phase_times_, observe::PhaseTimes::observers);
+      clock_.stop();
       progress.update(s + 1, time_);
     }
   }
@@ -652,6 +676,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         }
         add_chunk_tally(chunk_tallies_.data());
       }
+      clock_.lap(phase_times_, observe::PhaseTimes::forces, I);
     } else {
       loads_.resize(m);
       outcomes_.resize(m);
@@ -661,6 +686,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
           outcomes_[c] = evaluate(c, tally, loads_[c]);
       });
       for (std::size_t k = 0; k < chunks; ++k) add_chunk_tally(chunk_tallies_.data() + k * stride);
+      clock_.lap(phase_times_, observe::PhaseTimes::forces, I);
       // Each thread adds to the particles of its own range (the range its integrator chunks
       // cover), every contact in contact order: a particle's sums are the serial ones.
       const std::size_t tasks = static_cast<std::size_t>(core::threads_used(options_.threads));
@@ -673,6 +699,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
     for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) remove_contact<I>(*it);
+    clock_.lap(phase_times_, observe::PhaseTimes::scatter);
   }
 
   template <BondedContactLaw L>
@@ -744,6 +771,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::vector<std::vector<std::array<std::uint32_t, 3>>> found_;
   SimulationOptions options_;
   observe::CrackLog cracks_;
+  observe::PhaseTimes phase_times_;
+  observe::PhaseClock clock_;
   double max_reference_gap_ = 0.0;
   bool start_at_rest_ = false;  ///< true while start() detects the first contacts of a stress-free run
   double kinematic_scale_ = 1.0;  ///< 0 while priming the initial forces

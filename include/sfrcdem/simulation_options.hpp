@@ -29,6 +29,8 @@ struct SimulationOptions {
   /// Threads of the force, detection and integration loops (core/parallel.hpp); any count
   /// gives the same bits. Starts at core::default_thread_count() (a program's --threads).
   int threads = core::default_thread_count();
+  /// Sum the wall time of each phase of a step (Simulation::phase_times, observe/phase_times.hpp).
+  bool time_phases = false;
 };
 
 /// Result of the critical time-step estimate.

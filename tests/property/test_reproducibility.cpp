@@ -1,6 +1,7 @@
 // Same input → same output, bit for bit; a checkpointed run resumes bit for bit.
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -9,6 +10,7 @@
 #include <random>
 
 #include "sfrcdem/io/checkpoint.hpp"
+#include "support/approx.hpp"
 #include "support/scenes.hpp"
 
 using namespace sfrcdem;
@@ -165,6 +167,48 @@ TEST_CASE("two runs of the same scene write the same checkpoint bytes (no uninit
     io::save_checkpoint(sim, file);
     if (run == 0) first = file_bytes(file);
     else CHECK(file_bytes(file) == first);
+  }
+  std::filesystem::remove(file);
+}
+
+TEST_CASE("timing the phases of a step changes no bit; the phases cover the step and add up") {
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_phase_times.bin";
+  for (int threads : {1, 2}) {
+    CAPTURE(threads);
+    std::string untimed;
+    for (bool timed : {false, true}) {
+      Sim sim = make_block(6, 11);
+      sim.options().threads = threads;
+      sim.options().time_phases = timed;
+      for (int s = 0; s < 50; ++s) sim.step(1e-6);
+      sim.reset_phase_times();
+      const auto start = std::chrono::steady_clock::now();
+      for (int s = 0; s < 300; ++s) sim.step(1e-6);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double stepping = sim.phase_times().total();
+      sim.run(20, 1e-6, [](const Sim& s) { (void)s.energy(); });
+      io::save_checkpoint(sim, file);
+      const observe::PhaseTimes& t = sim.phase_times();
+      if (!timed) {
+        untimed = file_bytes(file);
+        CHECK(t.steps == 0);
+        CHECK(t.total() == 0.0);
+        continue;
+      }
+      CHECK(file_bytes(file) == untimed);
+      CHECK(t.steps == 320);
+      for (double s : t.seconds) CHECK(s >= 0.0);
+      REQUIRE(t.law_names.size() == 2);
+      CHECK(t.law_names[1] == "linear_parallel_bond");
+      CHECK(t.law_seconds[0] + t.law_seconds[1] == sfrcdem::testing::rel(t.seconds[observe::PhaseTimes::forces]));
+      CHECK(t.seconds[observe::PhaseTimes::forces] > 0.0);
+      CHECK(t.seconds[observe::PhaseTimes::integrate] > 0.0);
+      CHECK(t.seconds[observe::PhaseTimes::observers] > 0.0);
+      // The laps tile each step: the 300 steps' phases lie within the wall time around them and
+      // cover most of it (outside the laps: a branch and a thread-count read per step).
+      CHECK(stepping > 0.8 * wall);
+      CHECK(stepping <= wall);
+    }
   }
   std::filesystem::remove(file);
 }
