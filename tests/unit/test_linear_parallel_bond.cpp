@@ -572,3 +572,74 @@ TEST_CASE("parallel bond: a strength scatter that can reach zero is refused by n
   p.bond_strength_scatter = -0.1;
   CHECK(sfrcdem::testing::contains(sfrcdem::testing::input_error_of([&] { p.validate("g."); }), "g.bond_strength_scatter"));
 }
+
+// ---- linear_part_while_bonded = 0: the bond alone while intact (ESyS-Particle, YADE, W2) ------
+
+TEST_CASE("parallel bond: without the linear part while bonded, the intact bond alone carries a compression") {
+  auto params = reference_params();
+  params.effective_modulus = 10e9;  // linear part kn = pi R^2 E*/(2R) = 1.5708e7 N/m
+  params.friction = 0.3;
+  auto bond_only = params;
+  bond_only.linear_part_while_bonded = 0;
+  Pair both(params, 0.0), alone(bond_only, 0.0);
+  const double kn_linear = both.s.linear.kn, kn_bond = kKn * kA;
+  REQUIRE(kn_linear > 0.0);
+  for (int k = 1; k <= 100; ++k) {  // ball 2 pushed in by 1e-10 m per step to 1e-8 m overlap
+    const Vec3 x2(2 * kR - 1e-10 * k, 0, 0);
+    both.step(x2);
+    alone.step(x2);
+  }
+  const double overlap = 1e-8;
+  // The compressive force pushes ball 2 along +x: the bond alone gives k̄n A δ, PFC's pair adds kn δ.
+  CHECK(alone.f.force.x() == sfrcdem::testing::rel(kn_bond * overlap, 1e-9));
+  CHECK(both.f.force.x() == sfrcdem::testing::rel((kn_bond + kn_linear) * overlap, 1e-9));
+  CHECK_FALSE(alone.s.linear.active);
+  CHECK(LinearParallelBond::strain_energy(alone.p, alone.s) ==
+        sfrcdem::testing::rel(0.5 * kn_bond * overlap * overlap, 1e-9));
+  // The time-step estimate sees the bond alone too.
+  const auto k_alone = LinearParallelBond::stiffness(alone.p, alone.s);
+  const auto k_both = LinearParallelBond::stiffness(both.p, both.s);
+  CHECK(k_alone.translational == sfrcdem::testing::rel(kn_bond));
+  CHECK(k_both.translational == sfrcdem::testing::rel(kn_bond + kn_linear));
+  CHECK(k_alone.rotational == k_both.rotational);
+}
+
+TEST_CASE("parallel bond: without the linear part while bonded, the linear law takes over at a shear break") {
+  auto params = reference_params();
+  params.effective_modulus = 10e9;
+  params.friction = 0.3;
+  params.linear_part_while_bonded = 0;
+  Pair pair(params, 0.0);
+  for (int k = 1; k <= 100; ++k) pair.step(Vec3(2 * kR - 1e-10 * k, 0, 0));
+  // Shear ball 2 along y (1e-9 m per step) until the bond breaks in shear (|F̄s|/A > c + σ tan φ).
+  int k = 0;
+  while (pair.bonded() && k < 5000) {
+    ++k;
+    pair.step(Vec3(2 * kR - 1e-8, 1e-9 * k, 0));
+    if (pair.bonded()) REQUIRE_FALSE(pair.s.linear.active);
+  }
+  REQUIRE_FALSE(pair.bonded());
+  CHECK(pair.s.status == BondStatus::broken_shear);
+  // From the break step on the linear part acts, from zero force at the start of that step:
+  // kn times the compression since then, its shear within the Coulomb limit, and the work
+  // balance holds with no energy appearing at the hand-over (transition within its bound).
+  // The break step's own increment (the shear slide opens the pair a little: no tension, so 0).
+  double compression = std::max(0.0, -pair.g.displacement_increment.dot(pair.g.normal));
+  for (int j = 1; j <= 50; ++j) {
+    pair.step(Vec3(2 * kR - 1e-8 - 1e-11 * j, 1e-9 * k, 0));
+    compression += -pair.g.displacement_increment.dot(pair.g.normal);
+    REQUIRE(pair.s.linear.active);
+    CHECK(pair.s.linear.normal_force == sfrcdem::testing::rel(pair.s.linear.kn * compression, 1e-9));
+    CHECK(pair.s.linear.shear_force.norm() <= 0.3 * pair.s.linear.normal_force * (1 + 1e-12));
+  }
+  CHECK(compression == sfrcdem::testing::rel(50e-11, 2e-3));  // about the 50 pushes of 1e-11 m
+  CHECK(std::abs(pair.tally.transition) <= pair.onsets.bound());
+  CHECK(std::abs(pair.work - pair.energy() - pair.tally.total()) <= 1e-6 * std::abs(pair.work));
+}
+
+TEST_CASE("parallel bond: linear_part_while_bonded other than 0 or 1 is refused by name") {
+  auto p = reference_params();
+  p.linear_part_while_bonded = 2;
+  CHECK(sfrcdem::testing::contains(sfrcdem::testing::input_error_of([&] { p.validate("g."); }),
+                                   "g.linear_part_while_bonded"));
+}

@@ -12,6 +12,8 @@
 // bond may bridge a gap. The linear part engages iff g_s ≤ 0; by default (BondInstall::bond_only,
 // PFC) bonding leaves it as it is, so it keeps k_n·δ of an existing overlap; with
 // BondInstall::stress_free it restarts at zero force there and updates incrementally.
+// With linear_part_while_bonded = 0 the linear part is off while the bond holds (the bonded pairs
+// of ESyS-Particle and YADE) and starts at the break at zero force, incrementally from there.
 // Update per step, after carrying the stored shear force and bending moment into the current
 // contact plane (contact_frame.hpp; the twist part follows the normal by construction):
 //   F̄n ← F̄n − k̄n·A·Δd_n        F̄s ← rot(F̄s) − k̄s·A·Δd_s          (F̄n compressive positive)
@@ -63,6 +65,10 @@ struct LinearParallelBondParams : LinearParams {
   /// dev." strengths): each bond draws its two strengths independently, normal with this
   /// std/mean, truncated at ±2 std; 0 (the default) gives every bond the mean. < 0.5.
   double bond_strength_scatter = 0.0;
+  /// 1 (PFC linearpbond, the default): the linear part acts beside the intact bond. 0: the bond
+  /// alone while intact, the linear part from the break on, starting at zero force there (the
+  /// bonded pairs of ESyS-Particle and YADE, and docs/peers.md's W2).
+  int linear_part_while_bonded = 1;
 
   static constexpr auto bond_fields() {
     using detail::Bound;
@@ -78,7 +84,8 @@ struct LinearParallelBondParams : LinearParams {
         field("bond_cohesion", &P::bond_cohesion, Bound::non_negative, "Pa"),
         field("bond_friction_angle", &P::bond_friction_angle, Bound::non_negative, "deg"),
         field("moment_contribution_factor", &P::moment_contribution_factor, Bound::unit_interval, "-"),
-        field("bond_strength_scatter", &P::bond_strength_scatter, Bound::non_negative, "-")};
+        field("bond_strength_scatter", &P::bond_strength_scatter, Bound::non_negative, "-"),
+        field("linear_part_while_bonded", &P::linear_part_while_bonded, Bound::non_negative, "-")};
   }
   /// The whole flat table: linear part first, then the bond.
   static constexpr auto fields() { return std::tuple_cat(LinearParams::fields(), bond_fields()); }
@@ -92,6 +99,8 @@ struct LinearParallelBondParams : LinearParams {
     require(bond_friction_angle < 90.0, c + "bond_friction_angle", "< 90 degrees", bond_friction_angle);
     // At ±2 std a coefficient of variation of 0.5 reaches a zero strength.
     require(bond_strength_scatter < 0.5, c + "bond_strength_scatter", "< 0.5", bond_strength_scatter);
+    require(linear_part_while_bonded == 0 || linear_part_while_bonded == 1, c + "linear_part_while_bonded", "0 or 1",
+            linear_part_while_bonded);
     // A bond without normal stiffness carries nothing and can never break: an input mistake.
     require(bond_effective_modulus > 0.0 || bond_normal_stiffness > 0.0, c + "bond_normal_stiffness",
             "> 0 (or set bond_effective_modulus > 0)", bond_normal_stiffness);
@@ -146,6 +155,7 @@ struct LinearParallelBond {
       s.linear.incremental = true;
       s.linear.active = LinearPart::engaged(p, g);  // engaged at zero force: no onset this step
     }
+    if (!p.linear_part_while_bonded) s.linear.active = false;  // it starts (as an onset) at the break
   }
 
   /// A contact of this law that was never bonded (PFC pb_state 0): only the linear part acts.
@@ -185,7 +195,18 @@ struct LinearParallelBond {
     // shear and the bond's shear and bending: the bond goes first, as LinearPart::force moves
     // s.linear.normal on.
     const FrameRotation frame(s.linear.normal, g.normal, g.twist_angle);
-    if (s.status == BondStatus::bonded) out = bond_force(p, g, s, tally, frame);
+    if (s.status == BondStatus::bonded) {
+      out = bond_force(p, g, s, tally, frame);
+      if (!p.linear_part_while_bonded) {
+        if (s.status == BondStatus::bonded) {
+          s.linear.normal = g.normal;  // the frame the next step rotates from
+          return out;
+        }
+        // Broken this step: the linear part starts here at zero force, as a contact of a
+        // stress-free start, so no energy appears with it (the bond's goes to `broken`).
+        LinearPart::start_at_rest(p, g, s.linear);
+      }
+    }
     // A bond keeps the contact alive when the linear part lets go, so the engine's release
     // does not run: book the linear part's last half step here (as the engine would).
     if (s.linear.active && !LinearPart::engaged(p, g)) LinearPart::release(s.linear, g, tally);
@@ -228,13 +249,16 @@ struct LinearParallelBond {
     return bond_energy(s, s.bond_normal_force, s.bond_shear_force, s.bond_twisting_moment, s.bond_bending_moment);
   }
 
-  /// Linear part (with the dashpot correction) plus, while bonded, k̄A and k̄I, k̄J (§2.2, §4.5).
+  /// Linear part (with the dashpot correction; not while bonded with linear_part_while_bonded 0)
+  /// plus, while bonded, k̄A and k̄I, k̄J (§2.2, §4.5).
   static ContactStiffness stiffness(const Params& p, const State& s) {
     const double kn = linear_detail::effective_stiffness(s.linear.kn, p.normal_damping_ratio);
     const double ks = linear_detail::effective_stiffness(s.linear.ks, p.shear_damping_ratio);
     if (s.status != BondStatus::bonded) return {std::max(kn, ks), ks, 0.0};
     const double bn = s.bond_kn * s.section.area, bs = s.bond_ks * s.section.area;
-    return {std::max(kn + bn, ks + bs), ks + bs, s.bond_ks * s.section.polar + s.bond_kn * s.section.inertia};
+    const double rotational = s.bond_ks * s.section.polar + s.bond_kn * s.section.inertia;
+    if (!p.linear_part_while_bonded) return {std::max(bn, bs), bs, rotational};
+    return {std::max(kn + bn, ks + bs), ks + bs, rotational};
   }
 
   /// σ̄, τ̄, σ_avg, τ̄c of the current bond (PFC pb_sigma, pb_tau, pb_shear); zero when unbonded.
