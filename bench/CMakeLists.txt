@@ -4,3 +4,18 @@ foreach(source ${bench_sources})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE sfrcdem::sfrcdem sfrcdem_dev_options)
 endforeach()
+
+# W2 and W3 on a small whole lattice (2,500 balls): the platen forces against the 1-D chain
+# answer, equal and opposite, on one and two threads (tests/bench/bench_platens.py).
+if(SFRCDEM_BUILD_TESTS)
+  set(bench_work ${CMAKE_CURRENT_BINARY_DIR}/test_work)
+  file(MAKE_DIRECTORY ${bench_work})
+  foreach(workload bonded_compression dense_frictional)
+    foreach(threads 1 2)
+      add_test(NAME bench/${workload}/platens_match_the_chain_answer_threads_${threads}
+        COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bench/bench_platens.py $<TARGET_FILE:sfrcdem_bench>
+                ${workload} ${bench_work}/${workload}_${threads}.json ${threads})
+      set_tests_properties(bench/${workload}/platens_match_the_chain_answer_threads_${threads} PROPERTIES LABELS bench)
+    endforeach()
+  endforeach()
+endif()

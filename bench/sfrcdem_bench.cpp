@@ -8,6 +8,7 @@
 // writing a run function that fills a Report and listing it in workloads(). Implemented:
 //   granular_settle     (W1)
 //   bonded_compression  (W2)
+//   dense_frictional    (W3)
 //
 // Each run prints a human-readable summary and writes the same figures to FILE as JSON
 // (written to FILE.tmp first, then renamed, so a reader never sees half a file).
@@ -332,6 +333,28 @@ Report lattice_config(const Lattice& lat) {
   cfg.add("lattice", std::to_string(lat.nx) + "x" + std::to_string(lat.ny) + "x" + std::to_string(lat.nz));
   cfg.add("lattice_from_peers", lat.peer);
   return cfg;
+}
+
+/// The engine's own time split (SimulationOptions::time_phases, observe/phase_times.hpp) of the
+/// timed loop: seconds and share of the loop per phase, and the force kernel per law.
+template <class Sim>
+Report phase_report(const Sim& sim, double loop_s) {
+  const sfrcdem::observe::PhaseTimes& t = sim.phase_times();
+  Report r;
+  r.add("source", "engine phase clock (SimulationOptions::time_phases)");
+  r.add("steps", static_cast<std::size_t>(t.steps));
+  for (std::size_t k = 0; k < t.seconds.size(); ++k) {
+    Report phase;
+    phase.add("s", t.seconds[k], "s");
+    phase.add("share_of_loop", t.seconds[k] / loop_s);
+    r.add(std::string(sfrcdem::observe::PhaseTimes::names[k]), phase);
+  }
+  Report laws;
+  for (std::size_t l = 0; l < t.law_names.size(); ++l) laws.add(t.law_names[l], t.law_seconds[l], "s");
+  r.add("forces_by_law", laws);
+  r.add("sum_of_phases_s", t.total(), "s");
+  r.add("loop_s", loop_s, "s");
+  return r;
 }
 
 // ---- deterministic random numbers -----------------------------------------------------------
@@ -731,21 +754,32 @@ Lattice lattice_for(std::size_t n) {
 }
 std::size_t default_steps(std::size_t n) { return n == 100000 ? 1000 : 2000; }
 
-/// The peers' bond in sfrcdem terms: a linear parallel bond with k̄n·A = kn, k̄s·A = ks and the
-/// strengths as stresses over the bond area (σc = c = 0.25 N / A, φ = 0). The moment
-/// stiffnesses then follow from the bond section (k̄n·I = 0.031 N·m/rad, k̄s·J = 0.019), not the
-/// peers' 0.075 N·m/rad: the parallel bond ties them to the cross-section (bench/RESULTS.md).
-/// Its linear part and unbonded contacts: kn, ks, friction 0.5, no damping.
+constexpr double kMomentStiffness = 0.075;  // peers' bending and twisting stiffness [N·m/rad]
+constexpr double kBondMoment = 1.25e-4;      // peers' moment strength [N·m]
+
+/// The peers' bond in sfrcdem terms: a linear parallel bond that carries the pair alone while
+/// intact (linear_part_while_bonded 0: "unbonded contacts linear"), k̄n·A = kn, k̄s·A = ks.
+/// The section ties the moment stiffnesses to the forces' (k̄n·I = kn·R̄²/4, k̄s·J = ks·R̄²/2):
+/// R̄ = √(4·0.075/kn) = 0.775 mm (λ = 1.549) makes the bending stiffness the peers' 0.075 N·m/rad,
+/// and the twisting one is then 0.045 (60 % of theirs). Strengths: σc = c = 0.25 N / A, φ = 0,
+/// and β = F·R̄/(4·M) = 0.387 puts pure bending's break at the peers' 1.25e-4 N·m (pure
+/// twisting then breaks at 2.5e-4). The gaps are listed in bench/RESULTS.md; with no break in the
+/// window they do not change the work per step. Linear part after a break and unbonded
+/// contacts: kn, ks, friction 0.5, no damping.
 sfrcdem::contact::LinearParallelBondParams bond_params() {
-  const double area = std::numbers::pi * kRadius * kRadius;
+  const double bond_radius = std::sqrt(4.0 * kMomentStiffness / kKn);
+  const double area = std::numbers::pi * bond_radius * bond_radius;
   sfrcdem::contact::LinearParallelBondParams p;
   p.normal_stiffness = kKn;
   p.shear_stiffness = kKs;
   p.friction = kFriction;
+  p.linear_part_while_bonded = 0;
+  p.bond_radius_multiplier = bond_radius / kRadius;
   p.bond_normal_stiffness = kKn / area;
   p.bond_shear_stiffness = kKs / area;
   p.bond_tensile_strength = kBondForce / area;
   p.bond_cohesion = kBondForce / area;
+  p.moment_contribution_factor = kBondForce * bond_radius / (4.0 * kBondMoment);
   return p;
 }
 sfrcdem::contact::LinearParams contact_params() {
@@ -783,12 +817,15 @@ Report run(const Options& o) {
   sim.options().skin = skin;
   sim.options().threads = static_cast<int>(o.threads);
   const std::size_t bonds = sim.install_bonds(1e-9 * kSpacing);  // every lattice neighbour pair
+  const auto bp = bond_params();
   sim.template boundary<0>().set_velocity(Vec3(0, 0, kPlatenSpeed));
   sim.template boundary<1>().set_velocity(Vec3(0, 0, -kPlatenSpeed));
   sim.check_time_step(kDt);
   const double setup_s = seconds_between(setup_start, Clock::now());
 
   for (std::size_t s = 0; s < o.warmup; ++s) sim.step(kDt);
+  sim.options().time_phases = o.split;
+  sim.reset_phase_times();
   const auto t0 = Clock::now();
   for (std::size_t s = 0; s < steps; ++s) sim.step(kDt);
   const double loop_s = seconds_between(t0, Clock::now());
@@ -810,15 +847,131 @@ Report run(const Options& o) {
   cfg.add("bond_normal_stiffness_n_m", kKn);
   cfg.add("bond_shear_stiffness_n_m", kKs);
   cfg.add("bond_strength_n", kBondForce);
+  cfg.add("linear_part_while_bonded", static_cast<std::size_t>(bp.linear_part_while_bonded));
+  cfg.add("bond_radius_m", bp.bond_radius_multiplier * kRadius);
+  const double bond_radius = bp.bond_radius_multiplier * kRadius;
+  const double area = std::numbers::pi * bond_radius * bond_radius;
+  cfg.add("bending_stiffness_n_m_rad", bp.bond_normal_stiffness * 0.25 * area * bond_radius * bond_radius);
+  cfg.add("twisting_stiffness_n_m_rad", bp.bond_shear_stiffness * 0.5 * area * bond_radius * bond_radius);
+  cfg.add("peers_moment_stiffness_n_m_rad", kMomentStiffness);
+  cfg.add("moment_contribution_factor", bp.moment_contribution_factor);
   cfg.add("platen_speed_m_s", kPlatenSpeed);
   cfg.add("time_step_s", kDt);
   cfg.add("skin_m", skin);
   r.add("config", cfg);
   r.add("build", build_info());
+  if (o.split) r.add("time_split", phase_report(sim, loop_s));
   return r;
 }
 
 }  // namespace w2
+
+// ---- W3: dense frictional ----------------------------------------------------------------------
+namespace w3 {
+
+using sfrcdem::contact::Linear;
+using Platen = sfrcdem::boundary::PlaneWall<Linear>;
+using Integ = sfrcdem::integrator::VelocityVerlet;
+using Laws = sfrcdem::ContactLaws<Linear>;
+using Sim = sfrcdem::Simulation<Laws, Integ, Platen, Platen>;
+
+constexpr double kRadius = 0.5000000005e-3;  // R [m]: 1 pm overlap with each lattice neighbour
+constexpr double kDensity = 2500.0;          // ρ [kg/m³]
+constexpr double kSpacing = 1.0e-3;          // lattice spacing [m]
+constexpr double kKn = 5e5;                  // [N/m]
+constexpr double kKt = 1.5e5;                // [N/m]
+constexpr double kFriction = 0.5;
+constexpr double kRestitution = 0.5;         // normal, for m_eff = m/2: c = 0.2465 N·s/m
+constexpr double kPlatenSpeed = 0.05;        // each platen, towards the other [m/s]
+constexpr double kDt = 1e-7;                 // [s]
+constexpr double kDefaultSkin = 0.05e-3;     // [m]
+
+std::size_t default_steps(std::size_t) { return 2000; }
+
+/// docs/peers.md W3: linear springs, Coulomb friction with tangential history, a normal dashpot
+/// of restitution 0.5 (β = −ln e/√(π² + ln² e) = 0.2155 of critical), none tangential. The
+/// platens use the same set (their dashpot then sees a ball's whole mass).
+sfrcdem::contact::LinearParams contact_params() {
+  sfrcdem::contact::LinearParams p;
+  p.normal_stiffness = kKn;
+  p.shear_stiffness = kKt;
+  p.friction = kFriction;
+  const double ln_e = std::log(kRestitution);
+  p.normal_damping_ratio = -ln_e / std::sqrt(std::numbers::pi * std::numbers::pi + ln_e * ln_e);
+  return p;
+}
+
+Report run(const Options& o) {
+  const std::size_t steps = o.steps.value_or(default_steps(o.n));
+  const double skin = o.skin.value_or(kDefaultSkin);
+  const w2::Lattice lat = w2::lattice_for(o.n);
+  const double lz = lat.nz * kSpacing;
+
+  const auto setup_start = Clock::now();
+  sfrcdem::core::ParticleStore store;
+  store.reserve(o.n);
+  sfrcdem::core::BallSpec b;
+  b.radius = kRadius;
+  b.density = kDensity;
+  for (std::size_t k = 0; k < lat.nz && store.size() < o.n; ++k)
+    for (std::size_t j = 0; j < lat.ny && store.size() < o.n; ++j)
+      for (std::size_t i = 0; i < lat.nx && store.size() < o.n; ++i) {
+        b.position = Vec3((i + 0.5) * kSpacing, (j + 0.5) * kSpacing, (k + 0.5) * kSpacing);
+        store.add_ball(b);
+      }
+  const double mass = store.mass[0];
+  sfrcdem::core::GroupTable<Linear> groups({"ball"});
+  groups.set_unbonded<Linear>(0, 0, contact_params());
+  using sfrcdem::boundary::Plane;
+  // Platens at z = 0 and Lz, as in W2 (so they too start 0.5 pm into the end layers).
+  Sim sim(std::move(store), std::move(groups), Integ{}, Platen(Plane{Vec3::Zero(), Vec3::UnitZ()}, contact_params(), "bottom"),
+          Platen(Plane{Vec3(0, 0, lz), -Vec3::UnitZ()}, contact_params(), "top"));
+  sim.options().skin = skin;
+  sim.options().threads = static_cast<int>(o.threads);
+  sim.template boundary<0>().set_velocity(Vec3(0, 0, kPlatenSpeed));
+  sim.template boundary<1>().set_velocity(Vec3(0, 0, -kPlatenSpeed));
+  sim.check_time_step(kDt);
+  const double setup_s = seconds_between(setup_start, Clock::now());
+
+  std::size_t contacts_at_start = 0;  // after the first step, which registers the lattice contacts
+  for (std::size_t s = 0; s < o.warmup; ++s) {
+    sim.step(kDt);
+    if (s == 0) contacts_at_start = sim.contact_count();
+  }
+  sim.options().time_phases = o.split;
+  sim.reset_phase_times();
+  const auto t0 = Clock::now();
+  for (std::size_t s = 0; s < steps; ++s) sim.step(kDt);
+  const double loop_s = seconds_between(t0, Clock::now());
+
+  const std::size_t peak_rss = proc_status_bytes("VmHWM");
+  Report r = common_report(o, {.workload = "dense_frictional", .steps = steps, .loop_s = loop_s, .setup_s = setup_s,
+                                .warmup_s = std::nullopt, .peak_rss = peak_rss, .marginal_rss = false,
+                                .bytes = sim.bytes(), .final_kinetic_energy = sim.energy().kinetic});
+  r.add("contacts_at_start", contacts_at_start);
+  r.add("contacts_at_end", sim.contact_count());
+  r.add("bottom_platen_force_n", sim.template boundary<0>().force().z(), "N");
+  r.add("top_platen_force_n", sim.template boundary<1>().force().z(), "N");
+  r.add("neighbor_rebuilds_total", sim.neighbors().builds());
+  Report cfg = lattice_config(lat);
+  cfg.add("radius_m", kRadius);
+  cfg.add("spacing_m", kSpacing);
+  cfg.add("mass_kg", mass);
+  cfg.add("normal_stiffness_n_m", kKn);
+  cfg.add("shear_stiffness_n_m", kKt);
+  cfg.add("friction", kFriction);
+  cfg.add("normal_damping_ratio", contact_params().normal_damping_ratio);
+  cfg.add("normal_dashpot_n_s_m", 2.0 * contact_params().normal_damping_ratio * std::sqrt(0.5 * mass * kKn));
+  cfg.add("platen_speed_m_s", kPlatenSpeed);
+  cfg.add("time_step_s", kDt);
+  cfg.add("skin_m", skin);
+  r.add("config", cfg);
+  r.add("build", build_info());
+  if (o.split) r.add("time_split", phase_report(sim, loop_s));
+  return r;
+}
+
+}  // namespace w3
 
 // ---- workload table -------------------------------------------------------------------------
 
@@ -832,6 +985,7 @@ const std::map<std::string, Workload>& workloads() {
   static const std::map<std::string, Workload> table = {
       {"granular_settle", {"W1", &w1::default_steps, &w1::run}},
       {"bonded_compression", {"W2", &w2::default_steps, &w2::run}},
+      {"dense_frictional", {"W3", &w3::default_steps, &w3::run}},
   };
   return table;
 }
