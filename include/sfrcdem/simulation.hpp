@@ -489,7 +489,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     const Vec3 xa = p.position(a), xb = p.position(b);
     const Vec3 d = xb - xa;
     const double dist = d.norm();
-    g.normal = dist > 0 ? (d / dist).eval() : Vec3::UnitZ().eval();
+    g.normal = dist > 0 ? (d * (1.0 / dist)).eval() : Vec3::UnitZ().eval();
     g.radius1 = p.radius[a];
     g.radius2 = p.radius[b];
     g.gap = dist - g.radius1 - g.radius2;

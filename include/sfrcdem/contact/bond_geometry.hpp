@@ -178,9 +178,11 @@ inline BondStresses bond_stresses(const BondSection& b, const BondStrength& stre
                                   double normal_force, const Vec3& shear_force, double twisting_moment,
                                   const Vec3& bending_moment) {
   BondStresses s;
-  s.average_normal = -normal_force / b.area;
-  s.sigma = s.average_normal + beta * bending_moment.norm() * b.radius / b.inertia;
-  s.tau = shear_force.norm() / b.area + beta * std::abs(twisting_moment) * b.radius / b.polar;
+  // Two divisions instead of four (J = 2I): this runs for every bond on every step.
+  const double inv_area = 1.0 / b.area, lever_bending = beta * b.radius / b.inertia;
+  s.average_normal = -normal_force * inv_area;
+  s.sigma = s.average_normal + bending_moment.norm() * lever_bending;
+  s.tau = shear_force.norm() * inv_area + std::abs(twisting_moment) * (0.5 * lever_bending);
   s.shear_strength = strength.shear_strength(s.average_normal);
   return s;
 }

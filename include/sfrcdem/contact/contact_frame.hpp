@@ -22,7 +22,7 @@ class FrameRotation {
     s_ = axis.norm();        // sin of the tilt
     c_ = n_old.dot(n_new);   // cos of the tilt
     tilt_ = s_ > 1e-300;
-    if (tilt_) k_ = axis / s_;
+    if (tilt_) k_ = axis * (1.0 / s_);
     twist_ = twist_angle != 0.0;
     if (twist_) {
       // Per-step twists are tiny (~1e-4 rad): the series is exact to round-off below 1e-3 rad
@@ -34,7 +34,7 @@ class FrameRotation {
     }
   }
   /// `v` carried into the new plane.
-  Vec3 apply(const Vec3& v) const {
+  [[gnu::always_inline]] Vec3 apply(const Vec3& v) const {
     Vec3 r = v;
     // Rodrigues: r cosθ + (k × r) sinθ + k (k·r)(1 − cosθ)
     if (tilt_) r = r * c_ + k_.cross(r) * s_ + k_ * (k_.dot(r) * (1.0 - c_));
