@@ -689,6 +689,7 @@ Report run(const Options& o) {
   r.add("wall_contacts_at_end", wall_count);
   r.add("neighbor_rebuilds", rebuilds);
   r.add("neighbor_rebuilds_total", sim.neighbors().builds());
+  r.add("contact_sorts", static_cast<std::size_t>(sim.contact_sorts()));
   r.add("neighbor_pairs_at_end", sim.neighbors().pair_count());
   r.add("critical_time_step_at_end_s", dt_est.critical, "s");
 
@@ -841,6 +842,7 @@ Report run(const Options& o) {
   r.add("bottom_platen_force_n", sim.template boundary<0>().force().z(), "N");
   r.add("top_platen_force_n", sim.template boundary<1>().force().z(), "N");
   r.add("neighbor_rebuilds_total", sim.neighbors().builds());
+  r.add("contact_sorts", static_cast<std::size_t>(sim.contact_sorts()));
   Report cfg = lattice_config(lat);
   cfg.add("radius_m", kRadius);
   cfg.add("spacing_m", kSpacing);
@@ -953,6 +955,7 @@ Report run(const Options& o) {
   r.add("bottom_platen_force_n", sim.template boundary<0>().force().z(), "N");
   r.add("top_platen_force_n", sim.template boundary<1>().force().z(), "N");
   r.add("neighbor_rebuilds_total", sim.neighbors().builds());
+  r.add("contact_sorts", static_cast<std::size_t>(sim.contact_sorts()));
   Report cfg = lattice_config(lat);
   cfg.add("radius_m", kRadius);
   cfg.add("spacing_m", kSpacing);

@@ -119,6 +119,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     phase_times_.law_seconds.assign(law_count, 0.0);
   }
   const observe::CrackLog& cracks() const { return cracks_; }
+  /// Times a contact list was put back in particle order in this process (informational).
+  std::uint64_t contact_sorts() const { return contact_sorts_; }
 
   /// Intact bonds per contact group (indexed like groups().groups()).
   std::vector<std::size_t> bond_count_by_group() const {
@@ -379,6 +381,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         if (cl.i[c] >= cl.j[c] || cl.j[c] >= particles_.size() || cl.group[c] >= tallies_.size() || cl.params[c] >= n_params)
           r.fail("contact " + std::to_string(c) + " names particles, a group or parameters that do not exist");
       cl.pair.assign(cl.i.size(), neighbor::kNoSlot);
+      cl.recount();
     });
     integrator_.load(r);
     std::apply([&](auto&... b) { (b.load(r), ...); }, boundaries_);
@@ -602,6 +605,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       auto& cl = std::get<I>(contacts_);
       const std::size_t c = cl.add(a, b, group, choice.params, slot, s);
       pair_contact_[slot] = encode(I, c);
+      changed_[I] = true;
     });
   }
 
@@ -699,6 +703,19 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
     for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) remove_contact<I>(*it);
+    // Swap-removals and appended contacts scramble the list; once an eighth of it is out of
+    // particle order it is sorted back, so a contact chunk keeps touching one range of particles
+    // (cache lines stay on one core; two threads gain). Not in a loose packing (fewer contacts
+    // than a quarter of the particles: few, short-lived contacts, where sorting costs more than
+    // it saves). The test reads the list alone, so a resumed run sorts when the uninterrupted
+    // one does.
+    if ((!removals_.empty() || changed_[I]) && 4 * cl.size() >= p.size() && 8 * cl.out_of_order() > cl.size()) {
+      cl.sort_by_pair([&](std::size_t c) {
+        if (cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = encode(I, c);
+      });
+      ++contact_sorts_;
+    }
+    changed_[I] = false;
     clock_.lap(phase_times_, observe::PhaseTimes::scatter);
   }
 
@@ -771,6 +788,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::vector<std::vector<std::array<std::uint32_t, 3>>> found_;
   SimulationOptions options_;
   observe::CrackLog cracks_;
+  std::array<bool, law_count> changed_{};  ///< contacts created in this step's detection, per law
+  std::uint64_t contact_sorts_ = 0;       ///< times a contact list was put back in particle order
   observe::PhaseTimes phase_times_;
   observe::PhaseClock clock_;
   double max_reference_gap_ = 0.0;

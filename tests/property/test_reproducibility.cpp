@@ -134,6 +134,28 @@ std::string file_bytes(const std::filesystem::path& file) {
 }
 }  // namespace
 
+TEST_CASE("a resumed run re-sorts its contacts on the same steps as the uninterrupted one") {
+  // The bonded block breaks and scatters after the checkpoint, so its lists are put back in
+  // particle order there; the decision reads the list alone, so both runs agree bit for bit.
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_resort.bin";
+  Sim a = make_block(6, 11);
+  for (int s = 0; s < 400; ++s) a.step(1e-6);
+  io::save_checkpoint(a, file);
+  const std::uint64_t sorts_before = a.contact_sorts();
+  for (int s = 0; s < 1600; ++s) a.step(1e-6);
+  Sim b = make_block(6, 11);
+  io::load_checkpoint(b, file);
+  for (int s = 0; s < 1600; ++s) b.step(1e-6);
+  CHECK(a.contact_sorts() > sorts_before);
+  CHECK(b.contact_sorts() == a.contact_sorts() - sorts_before);
+  CHECK(same_state(a, b));
+  io::save_checkpoint(b, file);
+  const std::string resumed = file_bytes(file);
+  io::save_checkpoint(a, file);
+  CHECK(file_bytes(file) == resumed);
+  std::filesystem::remove(file);
+}
+
 TEST_CASE("1, 2 and 4 threads give the same run, bit for bit (state, bonds, cracks, energy)") {
   REQUIRE(core::threads_available());  // built without OpenMP this test could not fail
   const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_threads.bin";
@@ -149,6 +171,7 @@ TEST_CASE("1, 2 and 4 threads give the same run, bit for bit (state, bonds, crac
       CHECK(sim.contact_count() > 2 * core::kChunkSize);
       CHECK(sim.particles().size() > core::kChunkSize);
       CHECK(sim.cracks().size() > 50);
+      CHECK(sim.contact_sorts() > 0);  // the contact lists were re-sorted during the run
       io::save_checkpoint(sim, file);  // every column, contact state, crack, tally and the step count
       if (threads == 1) reference = file_bytes(file);
       else CHECK(file_bytes(file) == reference);

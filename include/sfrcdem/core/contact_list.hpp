@@ -2,6 +2,7 @@
 // The contacts of one law, as structure of arrays: the two particles, the group and the
 // parameter set, the slot of the pair in the neighbour list, and the law's history state.
 // Each law's force loop runs over its own list, so every loop is homogeneous.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -24,6 +25,7 @@ struct ContactList {
                   const typename Law::State& s) {
     i.push_back(a), j.push_back(b), group.push_back(g), params.push_back(p), pair.push_back(slot);
     state.push_back(s);
+    out_of_order_ += descends(size() - 1) ? 1 : 0;
     return i.size() - 1;
   }
 
@@ -31,12 +33,48 @@ struct ContactList {
   /// moved contact (== c when c was last), so the caller can update its back-references.
   std::size_t swap_remove(std::size_t c) {
     const std::size_t last = size() - 1;
+    // The count of out-of-order contacts changes only at c, c + 1 and the end.
+    const std::size_t before = descends(c) + (c + 1 < last && descends(c + 1)) + (c != last && descends(last));
     if (c != last) {
       i[c] = i[last], j[c] = j[last], group[c] = group[last], params[c] = params[last], pair[c] = pair[last];
       state[c] = state[last];
     }
     i.pop_back(), j.pop_back(), group.pop_back(), params.pop_back(), pair.pop_back(), state.pop_back();
+    out_of_order_ = out_of_order_ - before + descends(c) + descends(c + 1);
     return last;
+  }
+
+  /// Contacts whose pair (i, j) comes before their predecessor's: 0 for a list in particle
+  /// order. Kept up to date by add and swap_remove; recount() after writing the arrays directly.
+  std::size_t out_of_order() const { return out_of_order_; }
+  void recount() {
+    out_of_order_ = 0;
+    for (std::size_t c = 1; c < size(); ++c) out_of_order_ += descends(c) ? 1 : 0;
+  }
+
+  /// Puts the contacts in (i, j) order, the order of the particles (pairs are unique, so the
+  /// order is one whatever the sort); calls moved(new index) for every contact that moved.
+  template <class Moved>
+  void sort_by_pair(Moved&& moved) {
+    const std::size_t m = size();
+    std::vector<std::uint32_t> order(m);
+    for (std::size_t c = 0; c < m; ++c) order[c] = static_cast<std::uint32_t>(c);
+    std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) {
+      return i[x] != i[y] ? i[x] < i[y] : j[x] < j[y];
+    });
+    auto permute = [&](auto& v) {
+      auto copy = v;
+      for (std::size_t c = 0; c < m; ++c) v[c] = copy[order[c]];
+    };
+    permute(i), permute(j), permute(group), permute(params), permute(pair), permute(state);
+    out_of_order_ = 0;
+    for (std::size_t c = 0; c < m; ++c)
+      if (order[c] != c) moved(c);
+  }
+
+  /// Whether contact c's pair comes before contact c − 1's (false for c = 0 or past the end).
+  bool descends(std::size_t c) const {
+    return c > 0 && c < size() && (i[c] < i[c - 1] || (i[c] == i[c - 1] && j[c] < j[c - 1]));
   }
 
   std::size_t bytes() const {
@@ -44,6 +82,9 @@ struct ContactList {
                sizeof(std::uint32_t) +
            state.capacity() * sizeof(typename Law::State);
   }
+
+ private:
+  std::size_t out_of_order_ = 0;
 };
 
 }  // namespace sfrcdem::core

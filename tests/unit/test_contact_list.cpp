@@ -1,0 +1,74 @@
+// ContactList keeps count of the contacts that are out of particle order (add, swap_remove),
+// and sort_by_pair puts them back in (i, j) order with every back-reference told.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "sfrcdem/contact/linear.hpp"
+#include "sfrcdem/core/contact_list.hpp"
+
+using namespace sfrcdem;
+
+namespace {
+using List = core::ContactList<contact::Linear>;
+
+/// The definition, counted afresh: contacts whose pair comes before their predecessor's.
+std::size_t descents(const List& l) {
+  std::size_t n = 0;
+  for (std::size_t c = 1; c < l.size(); ++c)
+    n += std::make_pair(l.i[c], l.j[c]) < std::make_pair(l.i[c - 1], l.j[c - 1]) ? 1 : 0;
+  return n;
+}
+}  // namespace
+
+TEST_CASE("contact list: the out-of-order count follows every add and swap-remove, on random sequences") {
+  for (std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    CAPTURE(seed);
+    std::mt19937_64 rng(seed);
+    List l;
+    std::set<std::pair<std::uint32_t, std::uint32_t>> pairs;
+    for (int k = 0; k < 4000; ++k) {
+      const bool add = l.size() == 0 || rng() % 3 != 0;
+      if (add) {
+        const std::uint32_t a = static_cast<std::uint32_t>(rng() % 200), b = a + 1 + static_cast<std::uint32_t>(rng() % 50);
+        if (!pairs.insert({a, b}).second) continue;
+        l.add(a, b, 0, 0, static_cast<std::uint32_t>(k), contact::Linear::State{});
+      } else {
+        const std::size_t c = rng() % l.size();
+        pairs.erase({l.i[c], l.j[c]});
+        l.swap_remove(c);
+      }
+      REQUIRE(l.out_of_order() == descents(l));
+    }
+    CHECK(l.out_of_order() > 0);  // a random sequence does scramble the list
+    // Sorting: (i, j) order, the same contacts with their own data, count back to zero.
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> before;
+    std::map<std::uint32_t, std::pair<std::uint32_t, std::uint32_t>> pair_of_slot;  // slots are unique here
+    for (std::size_t c = 0; c < l.size(); ++c) {
+      before.push_back({l.i[c], l.j[c]});
+      pair_of_slot[l.pair[c]] = {l.i[c], l.j[c]};
+    }
+    std::size_t moved = 0;
+    l.sort_by_pair([&](std::size_t) { ++moved; });
+    CHECK(l.out_of_order() == 0);
+    CHECK(descents(l) == 0);
+    CHECK(moved > 0);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> after;
+    for (std::size_t c = 0; c < l.size(); ++c) after.push_back({l.i[c], l.j[c]});
+    std::sort(before.begin(), before.end());
+    CHECK(after == before);
+    // Each contact's other columns travelled with it (its slot still names its pair).
+    for (std::size_t c = 0; c < l.size(); ++c) CHECK(pair_of_slot.at(l.pair[c]) == std::make_pair(l.i[c], l.j[c]));
+    // recount() on a list written directly gives the same count.
+    std::swap(l.i[0], l.i[l.size() - 1]);
+    std::swap(l.j[0], l.j[l.size() - 1]);
+    l.recount();
+    CHECK(l.out_of_order() == descents(l));
+  }
+}
