@@ -7,8 +7,9 @@
 //   neighbors   the staleness check and, when due, the rebuild (pair search, contacts' slots)
 //   detect      new contacts on the listed pairs
 //   forces      each law's force kernel (geometry, law, energy tally), per law
-//   scatter     adding the contact loads to the particles, crack logging and contact removal;
-//               on one thread it is fused into each contact's evaluation and counted in forces
+//   scatter     adding the contact loads to the particles, crack logging, contact removal and
+//               the occasional re-sort of a list into particle order; on one thread the adding
+//               is fused into each contact's evaluation and counted in forces
 //   boundaries  walls, gravity, bar interfaces, in declaration order
 //   observers   the observer of Simulation::run
 #include <array>
