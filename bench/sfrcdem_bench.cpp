@@ -357,6 +357,23 @@ Report phase_report(const Sim& sim, double loop_s) {
   return r;
 }
 
+/// The timed stepping loop of W2 and W3 [s], with the engine's phase clock on unless --no-split.
+template <class Sim>
+double timed_steps(Sim& sim, const Options& o, std::size_t steps, double dt) {
+  sim.options().time_phases = o.split;
+  sim.reset_phase_times();
+  const auto t0 = Clock::now();
+  for (std::size_t s = 0; s < steps; ++s) sim.step(dt);
+  return seconds_between(t0, Clock::now());
+}
+
+/// The z forces on the two platens (boundaries 0 and 1), the figure compared across codes.
+template <class Sim>
+void add_platen_forces(Report& r, const Sim& sim) {
+  r.add("bottom_platen_force_n", sim.template boundary<0>().force().z(), "N");
+  r.add("top_platen_force_n", sim.template boundary<1>().force().z(), "N");
+}
+
 // ---- deterministic random numbers -----------------------------------------------------------
 
 /// u in [0, 1) from the top 53 bits of one mt19937_64 draw: u = (r >> 11)·2⁻⁵³. Written out
@@ -755,6 +772,23 @@ Lattice lattice_for(std::size_t n) {
 }
 std::size_t default_steps(std::size_t n) { return n == 100000 ? 1000 : 2000; }
 
+/// The first n balls (x fastest) of the simple-cubic lattice `lat` of spacing 1 mm, ball
+/// (i, j, k) at ((i+½)s, (j+½)s, (k+½)s): W2's and W3's scene.
+sfrcdem::core::ParticleStore lattice_store(const Lattice& lat, std::size_t n, double radius, double density) {
+  sfrcdem::core::ParticleStore store;
+  store.reserve(n);
+  sfrcdem::core::BallSpec b;
+  b.radius = radius;
+  b.density = density;
+  for (std::size_t k = 0; k < lat.nz && store.size() < n; ++k)
+    for (std::size_t j = 0; j < lat.ny && store.size() < n; ++j)
+      for (std::size_t i = 0; i < lat.nx && store.size() < n; ++i) {
+        b.position = Vec3((i + 0.5) * kSpacing, (j + 0.5) * kSpacing, (k + 0.5) * kSpacing);
+        store.add_ball(b);
+      }
+  return store;
+}
+
 constexpr double kMomentStiffness = 0.075;  // peers' bending and twisting stiffness [N·m/rad]
 constexpr double kBondMoment = 1.25e-4;      // peers' moment strength [N·m]
 
@@ -798,17 +832,7 @@ Report run(const Options& o) {
   const double lz = lat.nz * kSpacing;
 
   const auto setup_start = Clock::now();
-  sfrcdem::core::ParticleStore store;
-  store.reserve(o.n);
-  sfrcdem::core::BallSpec b;
-  b.radius = kRadius;
-  b.density = kDensity;
-  for (std::size_t k = 0; k < lat.nz && store.size() < o.n; ++k)
-    for (std::size_t j = 0; j < lat.ny && store.size() < o.n; ++j)
-      for (std::size_t i = 0; i < lat.nx && store.size() < o.n; ++i) {
-        b.position = Vec3((i + 0.5) * kSpacing, (j + 0.5) * kSpacing, (k + 0.5) * kSpacing);
-        store.add_ball(b);
-      }
+  sfrcdem::core::ParticleStore store = lattice_store(lat, o.n, kRadius, kDensity);
   sfrcdem::core::GroupTable<Linear, LinearParallelBond> groups({"ball"});
   groups.set_unbonded<Linear>(0, 0, contact_params());
   groups.set_bonded<LinearParallelBond>(0, 0, bond_params());
@@ -825,11 +849,7 @@ Report run(const Options& o) {
   const double setup_s = seconds_between(setup_start, Clock::now());
 
   for (std::size_t s = 0; s < o.warmup; ++s) sim.step(kDt);
-  sim.options().time_phases = o.split;
-  sim.reset_phase_times();
-  const auto t0 = Clock::now();
-  for (std::size_t s = 0; s < steps; ++s) sim.step(kDt);
-  const double loop_s = seconds_between(t0, Clock::now());
+  const double loop_s = timed_steps(sim, o, steps, kDt);
 
   const std::size_t peak_rss = proc_status_bytes("VmHWM");
   Report r = common_report(o, {.workload = "bonded_compression", .steps = steps, .loop_s = loop_s, .setup_s = setup_s,
@@ -839,8 +859,7 @@ Report run(const Options& o) {
   r.add("intact_bonds", sim.bond_count());
   r.add("cracks", sim.cracks().size());
   r.add("contacts_at_end", sim.contact_count());
-  r.add("bottom_platen_force_n", sim.template boundary<0>().force().z(), "N");
-  r.add("top_platen_force_n", sim.template boundary<1>().force().z(), "N");
+  add_platen_forces(r, sim);
   r.add("neighbor_rebuilds_total", sim.neighbors().builds());
   r.add("contact_sorts", static_cast<std::size_t>(sim.contact_sorts()));
   Report cfg = lattice_config(lat);
@@ -910,17 +929,7 @@ Report run(const Options& o) {
   const double lz = lat.nz * kSpacing;
 
   const auto setup_start = Clock::now();
-  sfrcdem::core::ParticleStore store;
-  store.reserve(o.n);
-  sfrcdem::core::BallSpec b;
-  b.radius = kRadius;
-  b.density = kDensity;
-  for (std::size_t k = 0; k < lat.nz && store.size() < o.n; ++k)
-    for (std::size_t j = 0; j < lat.ny && store.size() < o.n; ++j)
-      for (std::size_t i = 0; i < lat.nx && store.size() < o.n; ++i) {
-        b.position = Vec3((i + 0.5) * kSpacing, (j + 0.5) * kSpacing, (k + 0.5) * kSpacing);
-        store.add_ball(b);
-      }
+  sfrcdem::core::ParticleStore store = w2::lattice_store(lat, o.n, kRadius, kDensity);
   const double mass = store.mass[0];
   sfrcdem::core::GroupTable<Linear> groups({"ball"});
   groups.set_unbonded<Linear>(0, 0, contact_params());
@@ -940,11 +949,7 @@ Report run(const Options& o) {
     sim.step(kDt);
     if (s == 0) contacts_at_start = sim.contact_count();
   }
-  sim.options().time_phases = o.split;
-  sim.reset_phase_times();
-  const auto t0 = Clock::now();
-  for (std::size_t s = 0; s < steps; ++s) sim.step(kDt);
-  const double loop_s = seconds_between(t0, Clock::now());
+  const double loop_s = timed_steps(sim, o, steps, kDt);
 
   const std::size_t peak_rss = proc_status_bytes("VmHWM");
   Report r = common_report(o, {.workload = "dense_frictional", .steps = steps, .loop_s = loop_s, .setup_s = setup_s,
@@ -952,8 +957,7 @@ Report run(const Options& o) {
                                 .bytes = sim.bytes(), .final_kinetic_energy = sim.energy().kinetic});
   r.add("contacts_at_start", contacts_at_start);
   r.add("contacts_at_end", sim.contact_count());
-  r.add("bottom_platen_force_n", sim.template boundary<0>().force().z(), "N");
-  r.add("top_platen_force_n", sim.template boundary<1>().force().z(), "N");
+  add_platen_forces(r, sim);
   r.add("neighbor_rebuilds_total", sim.neighbors().builds());
   r.add("contact_sorts", static_cast<std::size_t>(sim.contact_sorts()));
   Report cfg = lattice_config(lat);
