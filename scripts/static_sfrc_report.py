@@ -2,6 +2,7 @@
 """SFRC0-3 static compression: the comparison table (markdown, stdout and OUT/table.md) and the
 figures docs/figures/static_sfrc_curves.png and static_sfrc_cracks.png from the runs of
 scripts/static_sfrc.sh. Needs Debian's python3-matplotlib (run with /usr/bin/python3).
+With all four mixes the figures go to docs/figures, with fewer to OUT (FIGURE_DIR overrides).
 Usage: /usr/bin/python3 scripts/static_sfrc_report.py OUT [FIGURE_DIR]"""
 import csv
 import json
@@ -9,7 +10,7 @@ import os
 import sys
 
 out = sys.argv[1]
-figdir = sys.argv[2] if len(sys.argv) > 2 else "docs/figures"
+figdir = sys.argv[2] if len(sys.argv) > 2 else None
 runs = []
 for k in range(4):
     d = os.path.join(out, f"sfrc{k}", "compression")
@@ -59,6 +60,10 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+# The committed figures (docs/figures) show all four mixes: a report over fewer draws its figures
+# beside its runs instead, unless a folder is named.
+if figdir is None:
+    figdir = "docs/figures" if len(runs) == 4 else out
 os.makedirs(figdir, exist_ok=True)
 fig, ax = plt.subplots(figsize=(6, 4))
 for k, r, rows in runs:
