@@ -18,4 +18,9 @@ if(SFRCDEM_BUILD_TESTS)
       set_tests_properties(bench/${workload}/platens_match_the_chain_answer_threads_${threads} PROPERTIES LABELS bench)
     endforeach()
   endforeach()
+  # W4 runs on a saved study-size specimen, which CI does not have: asked without one it must
+  # say what it needs, not crash.
+  add_test(NAME bench/sfrc_shpb/asks_for_a_specimen COMMAND sfrcdem_bench --workload sfrc_shpb --json ${bench_work}/w4.json --quiet)
+  set_tests_properties(bench/sfrc_shpb/asks_for_a_specimen PROPERTIES LABELS bench
+                       PASS_REGULAR_EXPRESSION "sfrc_shpb needs --specimen FILE")
 endif()

@@ -9,6 +9,7 @@
 //   granular_settle     (W1)
 //   bonded_compression  (W2)
 //   dense_frictional    (W3)
+//   sfrc_shpb           (W4; --specimen FILE, a saved study-size specimen)
 //
 // Each run prints a human-readable summary and writes the same figures to FILE as JSON
 // (written to FILE.tmp first, then renamed, so a reader never sees half a file).
@@ -21,7 +22,11 @@
 #include <sfrcdem/core/particle_store.hpp>
 #include <sfrcdem/detail/simd.hpp>
 #include <sfrcdem/integrator/velocity_verlet.hpp>
+#include <sfrcdem/boundary/bar_interface.hpp>
+#include <sfrcdem/io/group_table_json.hpp>
+#include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 #include <sfrcdem/simulation.hpp>
+#include <sfrcdem/specimen/specimen.hpp>
 #include <sfrcdem/version.hpp>
 
 #include <algorithm>
@@ -75,12 +80,14 @@ struct Options {
   bool split = true;           ///< run the instrumented pass for the time split
   bool quiet = false;
   bool heap_columns = false;   ///< diagnostic: large blocks from the heap, never mmap
+  std::string specimen;        ///< W4: the saved specimen (specimen.json of build_specimen)
   std::size_t baseline_rss = 0;  ///< VmRSS at program start [B] (not a flag)
 };
 
 constexpr const char* kUsage =
     "usage: sfrcdem_bench [--workload NAME] [--n N] [--steps S] [--threads T] [--json FILE]\n"
-    "                     [--seed K] [--warmup W] [--skin METRES] [--no-split] [--heap-columns] [--quiet]\n";
+    "                     [--seed K] [--warmup W] [--skin METRES] [--no-split] [--heap-columns] [--quiet]\n"
+    "                     [--specimen FILE (sfrc_shpb)]\n";
 
 template <class T>
 T parse_unsigned(std::string_view flag, std::string_view text, T min_value) {
@@ -115,7 +122,7 @@ Options parse_options(int argc, char** argv) {
     if (flag == "--quiet") { o.quiet = true; continue; }
     if (flag == "--heap-columns") { o.heap_columns = true; continue; }
     static const std::vector<std::string_view> valued = {"--workload", "--n", "--steps", "--threads", "--json",
-                                                         "--seed", "--warmup", "--skin"};
+                                                         "--seed", "--warmup", "--skin", "--specimen"};
     if (std::find(valued.begin(), valued.end(), flag) == valued.end())
       throw UsageError("unknown option '" + std::string(flag) + "'");
     if (k + 1 >= argc) throw UsageError("option " + std::string(flag) + " needs a value");
@@ -130,6 +137,7 @@ Options parse_options(int argc, char** argv) {
     } else if (flag == "--seed") o.seed = parse_unsigned<std::uint64_t>(flag, value, 0);
     else if (flag == "--warmup") o.warmup = parse_unsigned<std::size_t>(flag, value, 0);
     else if (flag == "--skin") o.skin = parse_positive_double(flag, value);
+    else if (flag == "--specimen") o.specimen = value;
   }
   return o;
 }
@@ -980,6 +988,112 @@ Report run(const Options& o) {
 
 }  // namespace w3
 
+// ---- W4: the study-size SHPB of an SFRC specimen ---------------------------------------------
+namespace w4 {
+
+using Platen = sfrcdem::boundary::BarInterface<sfrcdem::contact::Linear>;
+using Specimen = sfrcdem::specimen::SpecimenSimulation<sfrcdem::integrator::VelocityVerlet, Platen, Platen>;
+using Shpb = sfrcdem::shpb::SplitHopkinsonBar<Specimen>;
+
+std::size_t default_steps(std::size_t) { return 0; }  // the 30 µs window decides
+
+/// The study-size set-up of examples/configs (campaign_study.json, its ×0.8 SHPB run): steel
+/// bars Ø75 mm of 4.0 m and 2.5 m, gauges at mid-bar, quiet far end; a trapezoid incident strain
+/// of 8e-4 (20 µs rise, 180 µs plateau, 20 µs fall); platens E* 10 GPa, κ 1.5, μ 0.1; Δt = 0.5 ×
+/// the specimen's critical step; a 30 µs DEM window from the wave's arrival. The specimen is a
+/// saved one (--specimen), with the calibrated contact groups, so building is not timed; the
+/// timed part is the coupled phase alone (bars + DEM), from the first coupled step to the last.
+Report run(const Options& o) {
+  if (o.specimen.empty()) throw std::runtime_error("sfrc_shpb needs --specimen FILE (a saved specimen.json)");
+  const auto setup_start = Clock::now();
+  const sfrcdem::specimen::Specimen s = sfrcdem::specimen::load_specimen(o.specimen);
+  sfrcdem::shpb::SplitHopkinsonBarParams sp;
+  for (sfrcdem::shpb::BarParams* b : {&sp.incident_bar, &sp.transmitted_bar}) {
+    b->youngs_modulus = 210e9;
+    b->density = 7850.0;
+    b->diameter = 0.075;
+  }
+  sp.incident_bar.length = 4.0;
+  sp.transmitted_bar.length = 2.5;
+  sp.incident_bar.cell_size = sp.incident_bar.length;  // set from the time step by SplitHopkinsonBar
+  sp.transmitted_bar.cell_size = sp.transmitted_bar.length;
+  sp.incident_gauge_position = 2.0;
+  sp.transmitted_gauge_position = 1.25;
+  sp.quiet_transmitted_end = true;
+  sfrcdem::shpb::TrapezoidPulse pulse;
+  pulse.amplitude = 8e-4;
+  pulse.rise_time = 20e-6;
+  pulse.plateau_time = 180e-6;
+  pulse.fall_time = 20e-6;
+  sp.source.kind = sfrcdem::shpb::SourceKind::pulse;
+  sp.source.pulse = pulse;
+  sp.axis = Vec3::UnitZ();
+  sp.time_step_safety = 0.5;
+  sp.specimen_duration = 30e-6;
+  const sfrcdem::specimen::DomainSpec& d = s.spec.domain;
+  sp.specimen_area = d.shape == sfrcdem::specimen::DomainShape::cylinder ? 0.25 * std::numbers::pi * d.diameter * d.diameter
+                                                                          : d.size.x() * d.size.y();
+  sp.validate("sfrc_shpb.");
+  sfrcdem::contact::LinearParams platen;
+  platen.effective_modulus = 10e9;
+  platen.stiffness_ratio = 1.5;
+  platen.friction = 0.1;
+  Specimen sim = sfrcdem::specimen::make_simulation(s, sfrcdem::io::study_or_group_table("calibrated", "groups"),
+                                                    sfrcdem::integrator::VelocityVerlet{},
+                                                    Platen(platen, "incident_platen"), Platen(platen, "transmitted_platen"));
+  sim.options().threads = static_cast<int>(o.threads);
+  sim.options().time_phases = o.split;
+  const std::size_t bonds = sim.bond_count();
+  Shpb test(sp, std::move(sim));
+  const double setup_s = seconds_between(setup_start, Clock::now());
+
+  std::optional<Clock::time_point> first;
+  Clock::time_point last{};
+  std::uint64_t first_step = 0;
+  const auto bars_start = Clock::now();
+  sfrcdem::shpb::ShpbRunOptions ro;
+  ro.progress = !o.quiet;
+  const sfrcdem::shpb::SplitHopkinsonResult result = test.run(
+      [&](const Shpb& t) {
+        last = Clock::now();
+        if (!first) first = last, first_step = t.dem_steps();
+      },
+      ro);
+  const double bar_only_s = first ? seconds_between(bars_start, *first) : 0.0;
+  const std::size_t coupled = static_cast<std::size_t>(test.dem_steps() - first_step);
+  const double loop_s = first ? seconds_between(*first, last) : 0.0;
+  if (coupled == 0 || !(loop_s > 0)) throw std::runtime_error("sfrc_shpb: no coupled steps were timed");
+
+  Options on = o;
+  on.n = s.particles.size();
+  const std::size_t peak_rss = proc_status_bytes("VmHWM");
+  Report r = common_report(on, {.workload = "sfrc_shpb", .steps = coupled, .loop_s = loop_s, .setup_s = setup_s,
+                                 .warmup_s = std::nullopt, .peak_rss = peak_rss, .marginal_rss = false,
+                                 .bytes = test.specimen().bytes(), .final_kinetic_energy = test.specimen().energy().kinetic});
+  r.add("ms_per_coupled_step", 1e3 * loop_s / static_cast<double>(coupled), "ms");
+  r.add("bar_only_phase_s", bar_only_s, "s");
+  r.add("bar_steps", static_cast<std::size_t>(test.bar_steps()));
+  r.add("dem_steps", static_cast<std::size_t>(test.dem_steps()));
+  r.add("time_step_s", test.time_step(), "s");
+  r.add("bonds_installed", bonds);
+  r.add("cracks", test.specimen().cracks().size());
+  r.add("peak_stress_pa", result.waves.three_wave.peak_stress, "Pa");
+  r.add("strain_rate_per_s", result.strain_rate, "1/s");
+  Report cfg;
+  cfg.add("specimen_file", o.specimen);
+  cfg.add("particles", s.particles.size());
+  cfg.add("bars", "steel 210 GPa, 7850 kg/m3, 75 mm; incident 4.0 m, transmitted 2.5 m, quiet far end");
+  cfg.add("pulse", "trapezoid 8e-4, 20 / 180 / 20 us");
+  cfg.add("platens", "linear, E* 10 GPa, kappa 1.5, friction 0.1");
+  cfg.add("specimen_window_s", sp.specimen_duration);
+  r.add("config", cfg);
+  r.add("build", build_info());
+  if (o.split) r.add("time_split", phase_report(test.specimen(), loop_s));
+  return r;
+}
+
+}  // namespace w4
+
 // ---- workload table -------------------------------------------------------------------------
 
 struct Workload {
@@ -993,6 +1107,7 @@ const std::map<std::string, Workload>& workloads() {
       {"granular_settle", {"W1", &w1::default_steps, &w1::run}},
       {"bonded_compression", {"W2", &w2::default_steps, &w2::run}},
       {"dense_frictional", {"W3", &w3::default_steps, &w3::run}},
+      {"sfrc_shpb", {"W4", &w4::default_steps, &w4::run}},
   };
   return table;
 }
