@@ -4,6 +4,9 @@ foreach(source ${bench_sources})
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE sfrcdem::sfrcdem sfrcdem_dev_options)
 endforeach()
+# W4's set-up is the study-size SHPB config the shpb program runs.
+target_compile_definitions(sfrcdem_bench PRIVATE
+  SFRCDEM_W4_CONFIG="${PROJECT_SOURCE_DIR}/examples/configs/shpb_study_37x75.json")
 
 # W2 and W3 on a small whole lattice (2,500 balls): the platen forces against the 1-D chain
 # answer, equal and opposite, on one and two threads (tests/bench/bench_platens.py).

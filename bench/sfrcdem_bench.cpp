@@ -9,7 +9,8 @@
 //   granular_settle     (W1)
 //   bonded_compression  (W2)
 //   dense_frictional    (W3)
-//   sfrc_shpb           (W4; --specimen FILE, a saved study-size specimen)
+//   sfrc_shpb           (W4; --specimen FILE, a saved study-size specimen; --config FILE, default
+//                        examples/configs/shpb_study_37x75.json)
 //
 // Each run prints a human-readable summary and writes the same figures to FILE as JSON
 // (written to FILE.tmp first, then renamed, so a reader never sees half a file).
@@ -22,9 +23,8 @@
 #include <sfrcdem/core/particle_store.hpp>
 #include <sfrcdem/detail/simd.hpp>
 #include <sfrcdem/integrator/velocity_verlet.hpp>
-#include <sfrcdem/boundary/bar_interface.hpp>
-#include <sfrcdem/io/group_table_json.hpp>
-#include <sfrcdem/shpb/split_hopkinson_bar.hpp>
+#include <sfrcdem/io/shpb_config_json.hpp>
+#include <sfrcdem/shpb/specimen_test.hpp>
 #include <sfrcdem/simulation.hpp>
 #include <sfrcdem/specimen/specimen.hpp>
 #include <sfrcdem/version.hpp>
@@ -81,13 +81,14 @@ struct Options {
   bool quiet = false;
   bool heap_columns = false;   ///< diagnostic: large blocks from the heap, never mmap
   std::string specimen;        ///< W4: the saved specimen (specimen.json of build_specimen)
+  std::string config = SFRCDEM_W4_CONFIG;  ///< W4: the SHPB config (the shpb program's form)
   std::size_t baseline_rss = 0;  ///< VmRSS at program start [B] (not a flag)
 };
 
 constexpr const char* kUsage =
     "usage: sfrcdem_bench [--workload NAME] [--n N] [--steps S] [--threads T] [--json FILE]\n"
     "                     [--seed K] [--warmup W] [--skin METRES] [--no-split] [--heap-columns] [--quiet]\n"
-    "                     [--specimen FILE (sfrc_shpb)]\n";
+    "                     [--specimen FILE] [--config FILE (sfrc_shpb)]\n";
 
 template <class T>
 T parse_unsigned(std::string_view flag, std::string_view text, T min_value) {
@@ -122,7 +123,7 @@ Options parse_options(int argc, char** argv) {
     if (flag == "--quiet") { o.quiet = true; continue; }
     if (flag == "--heap-columns") { o.heap_columns = true; continue; }
     static const std::vector<std::string_view> valued = {"--workload", "--n", "--steps", "--threads", "--json",
-                                                         "--seed", "--warmup", "--skin", "--specimen"};
+                                                         "--seed", "--warmup", "--skin", "--specimen", "--config"};
     if (std::find(valued.begin(), valued.end(), flag) == valued.end())
       throw UsageError("unknown option '" + std::string(flag) + "'");
     if (k + 1 >= argc) throw UsageError("option " + std::string(flag) + " needs a value");
@@ -138,6 +139,7 @@ Options parse_options(int argc, char** argv) {
     else if (flag == "--warmup") o.warmup = parse_unsigned<std::size_t>(flag, value, 0);
     else if (flag == "--skin") o.skin = parse_positive_double(flag, value);
     else if (flag == "--specimen") o.specimen = value;
+    else if (flag == "--config") o.config = value;
   }
   return o;
 }
@@ -991,56 +993,31 @@ Report run(const Options& o) {
 // ---- W4: the study-size SHPB of an SFRC specimen ---------------------------------------------
 namespace w4 {
 
-using Platen = sfrcdem::boundary::BarInterface<sfrcdem::contact::Linear>;
-using Specimen = sfrcdem::specimen::SpecimenSimulation<sfrcdem::integrator::VelocityVerlet, Platen, Platen>;
-using Shpb = sfrcdem::shpb::SplitHopkinsonBar<Specimen>;
+using Shpb = sfrcdem::shpb::SpecimenTest;
 
 std::size_t default_steps(std::size_t) { return 0; }  // the 30 µs window decides
 
-/// The study-size set-up of examples/configs (campaign_study.json, its ×0.8 SHPB run): steel
-/// bars Ø75 mm of 4.0 m and 2.5 m, gauges at mid-bar, quiet far end; a trapezoid incident strain
-/// of 8e-4 (20 µs rise, 180 µs plateau, 20 µs fall); platens E* 10 GPa, κ 1.5, μ 0.1; Δt = 0.5 ×
-/// the specimen's critical step; a 30 µs DEM window from the wave's arrival. The specimen is a
-/// saved one (--specimen), with the calibrated contact groups, so building is not timed; the
-/// timed part is the coupled phase alone (bars + DEM), from the first coupled step to the last.
+/// The study-size SHPB of examples/configs/shpb_study_37x75.json (or --config), read as the shpb
+/// program reads it (io/shpb_config_json.hpp): steel bars Ø75 mm of 4.0 m and 2.5 m, gauges at
+/// mid-bar, quiet far end; a trapezoid incident strain of 8e-4 (20 µs rise, 180 µs plateau,
+/// 20 µs fall, the campaign's ×0.8 run); platens E* 10 GPa, κ 1.5, μ 0.1; Δt = 0.5 × the
+/// specimen's critical step; the calibrated groups. The DEM window is fixed at 30 µs from the
+/// wave's arrival, and no DIF is computed (the bench times steps). The specimen is a saved one
+/// (--specimen), so building is not timed; the timed part is the coupled phase alone (bars +
+/// DEM), from the first coupled step to the last.
 Report run(const Options& o) {
   if (o.specimen.empty()) throw std::runtime_error("sfrc_shpb needs --specimen FILE (a saved specimen.json)");
   const auto setup_start = Clock::now();
   const sfrcdem::specimen::Specimen s = sfrcdem::specimen::load_specimen(o.specimen);
-  sfrcdem::shpb::SplitHopkinsonBarParams sp;
-  for (sfrcdem::shpb::BarParams* b : {&sp.incident_bar, &sp.transmitted_bar}) {
-    b->youngs_modulus = 210e9;
-    b->density = 7850.0;
-    b->diameter = 0.075;
-  }
-  sp.incident_bar.length = 4.0;
-  sp.transmitted_bar.length = 2.5;
-  sp.incident_bar.cell_size = sp.incident_bar.length;  // set from the time step by SplitHopkinsonBar
-  sp.transmitted_bar.cell_size = sp.transmitted_bar.length;
-  sp.incident_gauge_position = 2.0;
-  sp.transmitted_gauge_position = 1.25;
-  sp.quiet_transmitted_end = true;
-  sfrcdem::shpb::TrapezoidPulse pulse;
-  pulse.amplitude = 8e-4;
-  pulse.rise_time = 20e-6;
-  pulse.plateau_time = 180e-6;
-  pulse.fall_time = 20e-6;
-  sp.source.kind = sfrcdem::shpb::SourceKind::pulse;
-  sp.source.pulse = pulse;
-  sp.axis = Vec3::UnitZ();
-  sp.time_step_safety = 0.5;
+  const sfrcdem::io::Json config = sfrcdem::io::read_shpb_config(o.config);
+  sfrcdem::io::ShpbSetup setup = sfrcdem::io::shpb_setup_from_json(config);
+  sfrcdem::shpb::SplitHopkinsonBarParams sp = setup.sp;
   sp.specimen_duration = 30e-6;
-  const sfrcdem::specimen::DomainSpec& d = s.spec.domain;
-  sp.specimen_area = d.shape == sfrcdem::specimen::DomainShape::cylinder ? 0.25 * std::numbers::pi * d.diameter * d.diameter
-                                                                          : d.size.x() * d.size.y();
+  sp.specimen_area = s.spec.domain.section_area();
+  sp.static_strength = 0.0;
   sp.validate("sfrc_shpb.");
-  sfrcdem::contact::LinearParams platen;
-  platen.effective_modulus = 10e9;
-  platen.stiffness_ratio = 1.5;
-  platen.friction = 0.1;
-  Specimen sim = sfrcdem::specimen::make_simulation(s, sfrcdem::io::study_or_group_table("calibrated", "groups"),
-                                                    sfrcdem::integrator::VelocityVerlet{},
-                                                    Platen(platen, "incident_platen"), Platen(platen, "transmitted_platen"));
+  sfrcdem::shpb::SpecimenTestSimulation sim =
+      sfrcdem::shpb::make_specimen_test_simulation(s, std::move(setup.groups), setup.platen_law);
   sim.options().threads = static_cast<int>(o.threads);
   sim.options().time_phases = o.split;
   const std::size_t bonds = sim.bond_count();
@@ -1082,9 +1059,10 @@ Report run(const Options& o) {
   Report cfg;
   cfg.add("specimen_file", o.specimen);
   cfg.add("particles", s.particles.size());
-  cfg.add("bars", "steel 210 GPa, 7850 kg/m3, 75 mm; incident 4.0 m, transmitted 2.5 m, quiet far end");
-  cfg.add("pulse", "trapezoid 8e-4, 20 / 180 / 20 us");
-  cfg.add("platens", "linear, E* 10 GPa, kappa 1.5, friction 0.1");
+  cfg.add("config_file", o.config);
+  cfg.add("bars_m", "incident " + std::to_string(sp.incident_bar.length) + ", transmitted " +
+                        std::to_string(sp.transmitted_bar.length) + ", diameter " + std::to_string(sp.incident_bar.diameter));
+  cfg.add("platen_effective_modulus_pa", setup.platen_law.effective_modulus, "Pa");
   cfg.add("specimen_window_s", sp.specimen_duration);
   r.add("config", cfg);
   r.add("build", build_info());

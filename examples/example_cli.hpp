@@ -7,15 +7,16 @@
 // (a mould's shape, a pulse's kind) are replaced whole instead of merged.
 #include <cstdio>
 #include <exception>
-#include <fstream>
 #include <initializer_list>
 #include <iostream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <sfrcdem/core/error.hpp>
 #include <sfrcdem/core/parallel.hpp>
+#include <sfrcdem/io/config_file.hpp>
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/observe/phase_times.hpp>
 
@@ -69,26 +70,8 @@ inline Options parse_arguments(int argc, char** argv, std::string default_out_di
   return o;
 }
 
-/// The default config with the file at `path` (if any) merged over it; the top-level objects
-/// named in `replaced_whole` are taken from the user's file as they are.
-inline io::Json read_config(const char* default_config, const std::string& path,
-                            std::initializer_list<const char*> replaced_whole = {}) {
-  io::Json config = io::Json::parse(default_config);
-  if (path.empty()) return config;
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot open config " + path);
-  io::Json user;
-  try {
-    user = io::Json::parse(in);
-  } catch (const io::Json::exception& e) {  // parse_error, or out_of_range for a number like 1e400
-    throw InputError("config " + path + " is not valid JSON: " + e.what());
-  }
-  if (!user.is_object()) throw InputError("config " + path + " must be a JSON object");
-  config.merge_patch(user);
-  for (const char* key : replaced_whole)
-    if (user.contains(key)) config[key] = user[key];
-  return config;
-}
+/// The default config with the user's file merged over it (io/config_file.hpp).
+using io::read_config;
 
 /// j[key] as an object, or an InputError naming path.key.
 inline const io::Json& object(const io::Json& j, const std::string& path, const std::string& key) {
@@ -122,7 +105,7 @@ inline io::Json phase_times_json(const observe::PhaseTimes& t) {
 /// `run(options)`, and turns any exception into one line on stderr and exit code 1 (an
 /// Interrupted run: 128 + the signal, as a shell reports a process ended by it).
 template <class Run>
-int run_example(const char* name, const char* default_config, const char* default_out_dir, int argc, char** argv,
+int run_example(const char* name, std::string_view default_config, const char* default_out_dir, int argc, char** argv,
                 Run&& run, bool checkpointing = false) {
   try {
     const Options opt = parse_arguments(argc, argv, default_out_dir, checkpointing);

@@ -1,5 +1,4 @@
 // libFuzzer program of the fuzz target 'shpb_config' (tests/fuzz/targets.hpp; docs/reliability.md, "Fuzzing").
-#define SFRCDEM_FUZZ_SHPB_EXAMPLE
 #include "targets.hpp"
 
 SFRCDEM_FUZZ_TARGET(shpb_config)

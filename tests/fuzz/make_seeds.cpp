@@ -14,7 +14,6 @@
 #include <stdexcept>
 #include <string>
 
-#define SFRCDEM_FUZZ_SHPB_EXAMPLE  // kDefaultConfig of examples/shpb.cpp
 #include "targets.hpp"
 
 using namespace sfrcdem;
@@ -94,7 +93,7 @@ int main(int argc, char** argv) {
   // ---- SHPB configs ---------------------------------------------------------------------------
   copy("shpb_config", src / "examples/configs/shpb_study_37x75.json", "example_shpb_study_37x75.json");
   copy("shpb_config", src / "tests/examples/shpb_small.json", "example_shpb_small.json");
-  put("shpb_config", "gen_default.json", kDefaultConfig);
+  put("shpb_config", "gen_default.json", std::string(io::shpb_default_config()));
   put_json("shpb_config", "gen_half_sine_value.json", Json::parse(R"({
     "source": {"kind": "half_sine", "amplitude": 0.001, "duration_s": 5e-5},
     "static_strength": {"source": "value", "value_pa": 4e7, "note": "lab"}, "groups": "study"})"));

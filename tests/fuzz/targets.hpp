@@ -42,6 +42,7 @@
 #include <sfrcdem/io/group_table_json.hpp>
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/io/sealed_file.hpp>
+#include <sfrcdem/io/shpb_config_json.hpp>
 #include <sfrcdem/io/specimen_spec_json.hpp>
 #include <sfrcdem/io/trial_log.hpp>
 #include <sfrcdem/lab/fiber_tension.hpp>
@@ -50,35 +51,12 @@
 #include <sfrcdem/lab/uniaxial_compression.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 #include <sfrcdem/shpb/records.hpp>
+#include <sfrcdem/shpb/specimen_test.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 #include <sfrcdem/specimen/builder.hpp>
 #include <sfrcdem/specimen/specimen.hpp>
 #include <sfrcdem/specimen/specimen_spec.hpp>
 #include <sfrcdem/version.hpp>
-
-// The SHPB config is read by the shpb example program itself (examples/shpb.cpp: merged_config,
-// read_test_config, static_strength): with SFRCDEM_FUZZ_SHPB_EXAMPLE defined before this header,
-// its functions are compiled in here under their own names, with its main() renamed, so the
-// shpb_config target fuzzes exactly what the program runs (the other targets do without: the
-// program's code is heavy to compile).
-#ifdef SFRCDEM_FUZZ_SHPB_EXAMPLE
-#include "../../examples/example_cli.hpp"
-#if defined(__clang__)
-#pragma clang diagnostic push
-#pragma clang diagnostic ignored "-Wunused-function"
-#elif defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#endif
-#define main sfrcdem_example_shpb_main
-#include "../../examples/shpb.cpp"
-#undef main
-#if defined(__clang__)
-#pragma clang diagnostic pop
-#elif defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
-#endif
 
 namespace sfrcdem::fuzz {
 
@@ -224,10 +202,10 @@ CompressionSim tiny_compression_sim() {
                                    CompressionPlaten(boundary::Plane{Vec3(0, 0, 4.0e-3), -Vec3::UnitZ()}, platen, "top"));
 }
 
-/// The SHPB test type of examples/shpb.cpp, on the tiny specimen.
-using ShpbPlaten = boundary::BarInterface<contact::Linear>;
-using ShpbSpecimen = specimen::SpecimenSimulation<integrator::VelocityVerlet, ShpbPlaten, ShpbPlaten>;
-using ShpbTest = shpb::SplitHopkinsonBar<ShpbSpecimen>;
+/// The SHPB test type of the shpb program (shpb/specimen_test.hpp), on the tiny specimen.
+using ShpbPlaten = shpb::SpecimenPlaten;
+using ShpbSpecimen = shpb::SpecimenTestSimulation;
+using ShpbTest = shpb::SpecimenTest;
 
 inline shpb::SplitHopkinsonBarParams tiny_shpb_params() {
   shpb::SplitHopkinsonBarParams p;
@@ -315,25 +293,24 @@ Outcome pullout_params(std::string_view bytes) {
   return guarded([&] { (void)io::params_from_json<lab::PullOutParams>(*j, "config.pullout"); });
 }
 
-#ifdef SFRCDEM_FUZZ_SHPB_EXAMPLE
-static_assert(std::is_same_v<ShpbTest, ::Shpb>, "the SHPB test type of examples/shpb.cpp");
-
-/// The shpb program's config file read as the program reads it (examples/shpb.cpp): merged over
-/// the default, read_test_config, the specimen spec (config.specimen, unless a specimen_file is
-/// named), the static strength unless it needs a compression test (source "compression"
-/// without a results_file: reading its keys is then not fuzzed), the parameters' validate(), and
-/// the test set up (bars sized) around the tiny specimen instead of the configured one.
+/// The shpb program's config file read as the program reads it (io/shpb_config_json.hpp):
+/// merged over the default, the set-up, the specimen spec (config.specimen, unless a
+/// specimen_file is named), the static strength unless it needs a compression test (source
+/// "compression" without a results_file: reading its keys is then not fuzzed), the parameters'
+/// validate(), and the test set up (bars sized) around the tiny specimen instead of the
+/// configured one.
 template <class = void>
 void read_shpb_config(const std::filesystem::path& file) {
-  const Json config = merged_config(file.string());
-  TestConfig tc = read_test_config(config);
-  const specimen::SpecimenSpec spec = specimen_file_of(config).empty() ? specimen_spec_of(config) : specimen::SpecimenSpec{};
-  tc.sp.specimen_area = specimen_area(spec);
-  const Json& strength = examples::object(config, "config", "static_strength");
+  const Json config = io::read_shpb_config(file.string());
+  io::ShpbSetup tc = io::shpb_setup_from_json(config);
+  const specimen::SpecimenSpec spec = io::specimen_file_of(config).empty() ? io::specimen_spec_of(config) : specimen::SpecimenSpec{};
+  tc.sp.specimen_area = spec.domain.section_area();
+  const Json& strength = io::required_object(config, "config", "static_strength");
   const Json source = strength.value("source", Json()), results = strength.value("results_file", Json());
   const bool computes = source == "compression" && (!results.is_string() || results.get<std::string>().empty());
   if (!computes) {
-    const lab::StaticStrength fcs = static_strength(strength, spec, tc.groups, scratch() / "static_strength.json", false);
+    const lab::StaticStrength fcs = lab::static_strength_from_json(strength, "config.static_strength", spec, tc.groups,
+                                                                   scratch() / "static_strength.json", false);
     tc.sp.static_strength = fcs.known() ? fcs.value : 0.0;
   }
   tc.sp.validate("config.");
@@ -347,7 +324,6 @@ Outcome shpb_config(std::string_view bytes) {
   write_bytes(file, bytes);
   return guarded([&] { read_shpb_config(file); });
 }
-#endif
 
 /// A saved specimen's metadata (specimen.json: spec, report, counts; specimen::load_specimen),
 /// next to a valid state file of the tiny specimen.
@@ -398,7 +374,7 @@ Outcome simulation_checkpoint(std::string_view bytes) {
 }
 
 /// An SHPB checkpoint behind the seal (SplitHopkinsonBar::load_checkpoint) into a fresh test of
-/// examples/shpb.cpp's type on the tiny specimen.
+/// the shpb program's type on the tiny specimen.
 template <class = void>
 Outcome shpb_checkpoint(std::string_view bytes) {
   const std::filesystem::path file = scratch() / "shpb_checkpoint.bin";
@@ -488,7 +464,7 @@ struct Target {
   Outcome (*run)(std::string_view);
 };
 
-/// Every target (shpb_config only with SFRCDEM_FUZZ_SHPB_EXAMPLE). A template, so that a program
+/// Every target. A template, so that a program
 /// that runs one target does not compile the others.
 template <class = void>
 const std::vector<Target>& all_targets() {
@@ -498,9 +474,7 @@ const std::vector<Target>& all_targets() {
     {"uniaxial_test", uniaxial_test<>},
     {"fiber_tension_params", fiber_tension_params<>},
     {"pullout_params", pullout_params<>},
-#ifdef SFRCDEM_FUZZ_SHPB_EXAMPLE
     {"shpb_config", shpb_config<>},
-#endif
     {"specimen_file", specimen_file<>},
     {"specimen_state", specimen_state<>},
     {"simulation_checkpoint", simulation_checkpoint<>},

@@ -12,7 +12,6 @@
 #include <string>
 #include <vector>
 
-#define SFRCDEM_FUZZ_SHPB_EXAMPLE  // the shpb_config target: examples/shpb.cpp's own reader
 #include "fuzz/targets.hpp"
 #include "support/errors.hpp"
 

@@ -54,9 +54,6 @@ inline LineFit fit_line(const std::vector<double>& x, const std::vector<double>&
 }
 
 /// Nominal section of the mould across its axis z [m²]: π D²/4 or size_x·size_y.
-inline double nominal_area(const specimen::DomainSpec& d) {
-  return d.shape == specimen::DomainShape::cylinder ? 0.25 * std::numbers::pi * d.diameter * d.diameter
-                                                    : d.size.x() * d.size.y();
-}
+inline double nominal_area(const specimen::DomainSpec& d) { return d.section_area(); }
 
 }  // namespace sfrcdem::lab

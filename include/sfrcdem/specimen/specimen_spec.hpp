@@ -51,6 +51,10 @@ struct DomainSpec {
   double volume() const {
     return shape == DomainShape::cylinder ? 0.25 * std::numbers::pi * diameter * diameter * height : size.prod();
   }
+  /// The nominal section across the axis z [m²]: π D²/4 or size.x·size.y.
+  double section_area() const {
+    return shape == DomainShape::cylinder ? 0.25 * std::numbers::pi * diameter * diameter : size.x() * size.y();
+  }
   /// The smallest extent of the domain [m]: what a fibre or an aggregate must fit through.
   double smallest_dimension() const {
     return shape == DomainShape::cylinder ? std::min(diameter, height) : size.minCoeff();
