@@ -18,8 +18,10 @@
 #include <utility>
 #include <vector>
 
+#include "sfrcdem/bond_installer.hpp"
 #include "sfrcdem/concepts.hpp"
 #include "sfrcdem/contact/contact_geometry.hpp"
+#include "sfrcdem/contact_set.hpp"
 #include "sfrcdem/core/contact_list.hpp"
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/group_table.hpp"
@@ -32,6 +34,8 @@
 #include "sfrcdem/observe/phase_times.hpp"
 #include "sfrcdem/observe/progress.hpp"
 #include "sfrcdem/observe/stability_guard.hpp"
+#include "sfrcdem/energy_report.hpp"
+#include "sfrcdem/simulation_checkpoint.hpp"
 #include "sfrcdem/simulation_options.hpp"
 #include "sfrcdem/time_step.hpp"
 
@@ -47,7 +51,6 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   using Store = core::ParticleStore;
   using Groups = core::GroupTable<Laws...>;
   static constexpr std::size_t law_count = sizeof...(Laws);
-  static_assert(law_count >= 1 && law_count < 16, "between 1 and 15 contact laws");
   static_assert(Integrator<Integ, Store>, "the integrator does not satisfy sfrcdem::Integrator");
   static_assert((Boundary<Boundaries, Store> && ...), "a boundary does not satisfy sfrcdem::Boundary");
   static_assert(((!Laws::bonded || BondedContactLaw<Laws>) && ...),
@@ -76,6 +79,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   const Store& particles() const { return particles_; }
   const Groups& groups() const { return groups_; }
   Integ& integrator() { return integrator_; }
+  const Integ& integrator() const { return integrator_; }
   SimulationOptions& options() { return options_; }
   template <std::size_t I>
   auto& boundary() { return std::get<I>(boundaries_); }
@@ -86,13 +90,13 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   template <class B>
   const B& boundary() const { return std::get<B>(boundaries_); }
   template <class L>
-  const core::ContactList<L>& contacts() const { return std::get<core::law_index<L, Laws...>()>(contacts_); }
+  const core::ContactList<L>& contacts() const { return contacts_.template list<core::law_index<L, Laws...>()>(); }
   template <class L>
-  core::ContactList<L>& contacts() { return std::get<core::law_index<L, Laws...>()>(contacts_); }
+  core::ContactList<L>& contacts() { return contacts_.template list<core::law_index<L, Laws...>()>(); }
   template <class L>
   const typename L::Params& params_of(std::size_t c) const {
     constexpr std::size_t I = core::law_index<L, Laws...>();
-    return groups_.template params<I>()[std::get<I>(contacts_).params[c]];
+    return groups_.template params<I>()[contacts_.template list<I>().params[c]];
   }
   /// Calls f.template operator()<L>(contact list, parameter sets) for every law L, in law order
   /// (observers that read every contact: stress, force field).
@@ -100,7 +104,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   void visit_contact_lists(F&& f) const {
     for_each_law([&]<std::size_t I>() {
       using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-      f.template operator()<L>(std::get<I>(contacts_), groups_.template params<I>());
+      f.template operator()<L>(contacts_.template list<I>(), groups_.template params<I>());
     });
   }
   /// Calls f(boundary) for every boundary, in declaration order.
@@ -123,38 +127,13 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::uint64_t contact_sorts() const { return contact_sorts_; }
 
   /// Intact bonds per contact group (indexed like groups().groups()).
-  std::vector<std::size_t> bond_count_by_group() const {
-    std::vector<std::size_t> n(groups_.groups().size(), 0);
-    for_each_law([&]<std::size_t I>() {
-      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-      if constexpr (L::bonded) {
-        const auto& cl = std::get<I>(contacts_);
-        for (std::size_t c = 0; c < cl.size(); ++c) n[cl.group[c]] += L::is_bonded(cl.state[c]) ? 1 : 0;
-      }
-    });
-    return n;
-  }
+  std::vector<std::size_t> bond_count_by_group() const { return contacts_.bond_count_by_group(groups_.groups().size()); }
   /// Contacts per contact group, bonded or not (the residual-contact ratio compares these).
   std::vector<std::size_t> contact_count_by_group() const {
-    std::vector<std::size_t> n(groups_.groups().size(), 0);
-    for_each_law([&]<std::size_t I>() {
-      for (std::uint32_t g : std::get<I>(contacts_).group) ++n[g];
-    });
-    return n;
+    return contacts_.contact_count_by_group(groups_.groups().size());
   }
-
   /// Number of intact bonds (all bonded laws).
-  std::size_t bond_count() const {
-    std::size_t n = 0;
-    for_each_law([&]<std::size_t I>() {
-      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-      if constexpr (L::bonded) {
-        const auto& cl = std::get<I>(contacts_);
-        for (std::size_t c = 0; c < cl.size(); ++c) n += L::is_bonded(cl.state[c]) ? 1 : 0;
-      }
-    });
-    return n;
-  }
+  std::size_t bond_count() const { return contacts_.bond_count(); }
 
   // ---- bonds ----------------------------------------------------------------------------
   /// Installs a bond between particles a and b with the bonded law of their group (PFC `bond`):
@@ -176,25 +155,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   /// bonded law and passes `select(group_index)`. Returns the number installed.
   template <class Select>
   std::size_t install_bonds(double gap_tolerance, Select&& select) {
-    require_finite("install_bonds.gap_tolerance", gap_tolerance);
-    if (options_.skin < gap_tolerance) options_.skin = 1.05 * gap_tolerance;
-    neighbors_.invalidate();
-    rebuild(0.0);
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    const auto& offsets = neighbors_.offsets();
-    const auto& nbr = neighbors_.neighbors();
-    for (std::uint32_t a = 0; a < neighbors_.particle_count(); ++a)
-      for (std::uint32_t k = offsets[a]; k < offsets[a + 1]; ++k) {
-        const std::uint32_t b = nbr[k];
-        const std::uint32_t group = groups_.group(particles_.phase[a], particles_.phase[b]);
-        if (!groups_.groups()[group].bonded.valid() || !select(group)) continue;
-        if (geometry(a, b, 0.0).gap > gap_tolerance) continue;
-        const std::uint32_t code = pair_contact_[k];
-        if (code != kNoContact && is_bonded_code(code)) continue;
-        pairs.emplace_back(a, b);
-      }
-    for (const auto& [a, b] : pairs) install_bond_on_current_list(a, b);
-    return pairs.size();
+    return BondInstaller<Simulation>::install_within(*this, gap_tolerance, std::forward<Select>(select));
   }
   std::size_t install_bonds(double gap_tolerance) {
     return install_bonds(gap_tolerance, [](std::uint32_t) { return true; });
@@ -211,11 +172,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   }
   double time() const { return time_; }
   std::uint64_t step_count() const { return steps_; }
-  std::size_t contact_count() const {
-    std::size_t n = 0;
-    for_each_law([&]<std::size_t I>() { n += std::get<I>(contacts_).size(); });
-    return n;
-  }
+  std::size_t contact_count() const { return contacts_.size(); }
 
   // ---- stepping -------------------------------------------------------------------------
   void step(double dt) {
@@ -287,117 +244,29 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   void check_stability(double dt) const { observe::check_stability(*this, options_.guards, dt); }
 
   // ---- energy ---------------------------------------------------------------------------
-  observe::EnergyReport energy() const {
-    observe::EnergyReport r;
-    r.initial = initial_energy_;
-    r.kinetic_by_phase.assign(groups_.phase_count(), 0.0);
-    const core::ClumpStore& clumps = particles_.clumps;
-    for (std::size_t b = 0; b < clumps.size(); ++b) {
-      const double e = clumps.kinetic_energy(b);
-      r.kinetic += e;
-      const std::uint16_t phase = particles_.phase[clumps.first_pebble[b]];
-      if (phase < r.kinetic_by_phase.size()) r.kinetic_by_phase[phase] += e;
-    }
-    for (std::size_t i = 0; i < particles_.size(); ++i) {
-      if (particles_.fixed[i] == core::kPebble) continue;  // counted with its clump
-      const double e = 0.5 * particles_.mass[i] * particles_.velocity(i).squaredNorm() +
-                       0.5 * particles_.inertia[i] * particles_.angular_velocity(i).squaredNorm();
-      r.kinetic += e;
-      if (particles_.phase[i] < r.kinetic_by_phase.size()) r.kinetic_by_phase[particles_.phase[i]] += e;
-    }
-    r.groups.resize(groups_.groups().size());
-    for (std::size_t g = 0; g < r.groups.size(); ++g) {
-      r.groups[g].name = groups_.groups()[g].name;
-      r.groups[g].dissipated = tallies_[g];
-    }
-    for_each_law([&]<std::size_t I>() {
-      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-      const auto& cl = std::get<I>(contacts_);
-      const auto& params = groups_.template params<I>();
-      for (std::size_t c = 0; c < cl.size(); ++c) {
-        r.groups[cl.group[c]].strain += L::strain_energy(params[cl.params[c]], cl.state[c]);
-        if constexpr (L::bonded) r.groups[cl.group[c]].bond_strain += L::bond_strain_energy(params[cl.params[c]], cl.state[c]);
-      }
-    });
-    std::apply([&](const auto&... b) {
-      ([&] {
-        if constexpr (std::remove_cvref_t<decltype(b)>::has_contacts)
-          r.groups.push_back({std::string(b.name()), b.strain_energy(), 0.0, b.tally()});  // walls hold no bonds
-        if constexpr (std::remove_cvref_t<decltype(b)>::is_body_force) r.body_work += b.work();
-        else r.boundary_work += b.work();
-      }(), ...);
-    }, boundaries_);
-    for (const observe::GroupEnergy& g : r.groups) {
-      r.strain += g.strain;
-      r.bond_strain += g.bond_strain;
-      r.slip += g.dissipated.slip;
-      r.dashpot += g.dissipated.dashpot;
-      r.softening += g.dissipated.softening;
-      r.broken += g.dissipated.broken;
-      r.transition += g.dissipated.transition;
-    }
-    r.local_damping = integrator_.dissipated_energy();
-    r.boundary_work += integrator_.constraint_work();
-    // Before the first step the ledger starts from the state as it is now.
-    if (!ledger_started_) r.initial = r.kinetic + r.strain;
-    return r;
-  }
+  /// The energy ledger now (energy_report.hpp).
+  observe::EnergyReport energy() const { return assemble_energy_report(*this); }
+  /// What the ledger reads besides the state: the energy at its start, whether it has started,
+  /// and each contact group's dissipation tally so far.
+  double initial_energy() const { return initial_energy_; }
+  bool ledger_started() const { return ledger_started_; }
+  const std::vector<contact::EnergyTally>& dissipated_by_group() const { return tallies_; }
 
   // ---- checkpoint -----------------------------------------------------------------------
   /// Writes the whole state needed to resume bit for bit (io/checkpoint.hpp writes it to a file
   /// atomically). The reader must be a Simulation of the same type, group table and boundaries.
   template <class Writer>
   void save(Writer& w) const {
-    w.string(checkpoint_signature());
-    w.value(time_), w.value(steps_), w.value(ledger_started_), w.value(initial_energy_), w.value(options_.skin);
-    w.vector(tallies_);
-    particles_.save(w);
-    for_each_law([&]<std::size_t I>() {
-      const auto& cl = std::get<I>(contacts_);
-      w.vector(cl.i), w.vector(cl.j), w.vector(cl.group), w.vector(cl.params), w.vector(cl.state);
-    });
-    integrator_.save(w);
-    std::apply([&](const auto&... b) { (b.save(w), ...); }, boundaries_);
-    cracks_.save(w);
+    SimulationCheckpoint<Simulation>::save(*this, w);
   }
   template <class Reader>
   void load(Reader& r) {
-    r.expect(checkpoint_signature());
-    r.value(time_), r.value(steps_), r.value(ledger_started_), r.value(initial_energy_), r.value(options_.skin);
-    r.vector(tallies_);
-    if (tallies_.size() != groups_.groups().size()) r.fail("its contact groups differ from this simulation's");
-    particles_.load(r);
-    // Indices read from the file are checked before anything uses them (io/binary.hpp).
-    for (std::size_t i = 0; i < particles_.size(); ++i)
-      if (particles_.phase[i] >= groups_.phase_count())
-        r.fail("particle " + std::to_string(i) + " has a phase this simulation's group table does not have");
-    for_each_law([&]<std::size_t I>() {
-      auto& cl = std::get<I>(contacts_);
-      r.vector(cl.i), r.vector(cl.j), r.vector(cl.group), r.vector(cl.params), r.vector(cl.state);
-      const std::size_t m = cl.i.size(), n_params = groups_.template params<I>().size();
-      if (cl.j.size() != m || cl.group.size() != m || cl.params.size() != m || cl.state.size() != m)
-        r.fail("contacts: arrays of different lengths");
-      for (std::size_t c = 0; c < m; ++c)
-        if (cl.i[c] >= cl.j[c] || cl.j[c] >= particles_.size() || cl.group[c] >= tallies_.size() || cl.params[c] >= n_params)
-          r.fail("contact " + std::to_string(c) + " names particles, a group or parameters that do not exist");
-      cl.pair.assign(cl.i.size(), neighbor::kNoSlot);
-      cl.recount();
-    });
-    integrator_.load(r);
-    std::apply([&](auto&... b) { (b.load(r), ...); }, boundaries_);
-    std::apply([&](auto&... b) {  // boundaries that hold contacts check their particle indices
-      ([&](auto& x) {
-        if constexpr (std::remove_cvref_t<decltype(x)>::has_contacts) x.check_loaded(particles_.size(), r);
-      }(b), ...);
-    }, boundaries_);
-    cracks_.load(r);
-    neighbors_.invalidate();  // rebuilt (and contacts re-attached) at the next step
+    SimulationCheckpoint<Simulation>::load(*this, r);
   }
 
   // ---- memory ---------------------------------------------------------------------------
   std::size_t bytes() const {
-    std::size_t b = particles_.bytes() + neighbors_.bytes() + pair_contact_.capacity() * sizeof(std::uint32_t);
-    for_each_law([&]<std::size_t I>() { b += std::get<I>(contacts_).bytes(); });
+    std::size_t b = particles_.bytes() + neighbors_.bytes() + contacts_.bytes();
     std::apply([&](const auto&... w) { ((b += w.bytes()), ...); }, boundaries_);
     b += loads_.capacity() * sizeof(ContactLoad) + outcomes_.capacity() + chunk_tallies_.capacity() * sizeof(contact::EnergyTally);
     for (const auto& f : found_) b += f.capacity() * sizeof(f[0]);
@@ -405,57 +274,23 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   }
 
  private:
-  // install_bond once the neighbour list is known to be current.
-  void install_bond_on_current_list(std::uint32_t a, std::uint32_t b) {
-    if (a == b || a >= particles_.size() || b >= particles_.size())
-      throw InputError("install_bond: particles " + std::to_string(a) + " and " + std::to_string(b) +
-                       " are not two particles of the simulation");
-    if (a > b) std::swap(a, b);
-    const std::uint32_t group = groups_.group(particles_.phase[a], particles_.phase[b]);
-    const core::LawChoice choice = groups_.groups()[group].bonded;
-    if (!choice.valid())
-      throw InputError("contact group " + groups_.groups()[group].name + " has no bonded law: cannot bond particles " +
-                       std::to_string(a) + " and " + std::to_string(b));
-    const std::uint32_t slot = neighbors_.find(a, b);
-    if (slot != neighbor::kNoSlot && pair_contact_[slot] != kNoContact) remove_encoded(pair_contact_[slot]);
-    else if (slot == neighbor::kNoSlot) remove_pair_without_slot(a, b);
-    const contact::ContactGeometry g = geometry(a, b, 0.0);
-    dispatch_law(choice.law, [&]<std::size_t I>() {
-      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-      if constexpr (L::bonded) {
-        static_assert(BondedContactLaw<L>, "a law with bonded = true must satisfy sfrcdem::BondedContactLaw");
-        typename L::State s;
-        L::initialize(groups_.template params<I>()[choice.params], g, s,
-                      contact::BondInstallation{options_.bond_install, contact::bond_key(options_.bond_seed, a, b)});
-        const std::size_t c = std::get<I>(contacts_).add(a, b, group, choice.params, slot, s);
-        if (slot != neighbor::kNoSlot) pair_contact_[slot] = encode(I, c);
-      } else {
-        throw InputError("the bonded law of group " + groups_.groups()[group].name + " is not a bonded law");
-      }
-    });
-  }
+  template <class>
+  friend struct SimulationCheckpoint;
+  template <class>
+  friend struct BondInstaller;
+  using Contacts = ContactSet<Laws...>;
 
-  static constexpr std::uint32_t kNoContact = std::numeric_limits<std::uint32_t>::max();
-  static constexpr std::uint32_t encode(std::size_t law, std::size_t c) {
-    return static_cast<std::uint32_t>(law << 28 | c);
-  }
+  void install_bond_on_current_list(std::uint32_t a, std::uint32_t b) { BondInstaller<Simulation>::install(*this, a, b); }
 
   template <class F>
   static void for_each_law(F&& f) {
-    [&]<std::size_t... I>(std::index_sequence<I...>) { (f.template operator()<I>(), ...); }(
-        std::make_index_sequence<law_count>{});
+    Contacts::for_each_law(std::forward<F>(f));
   }
-  /// Calls f.template operator()<I>() for the runtime law index `law`.
   template <class F>
   static void dispatch_law(std::size_t law, F&& f) {
-    Groups::visit_law(law, std::forward<F>(f));
+    Contacts::dispatch_law(law, std::forward<F>(f));
   }
 
-  /// Before the first step: forces of the initial configuration (contacts found and loaded
-  /// with zero increments: nothing has moved yet), so that the first half-kick of velocity
-  /// Verlet uses F⁰ and the centred-difference scheme can take v^{½} = v⁰ + ½dt·F⁰/m
-  /// (without these the schemes drop to first order). The ledger starts after this, from the
-  /// kinetic and strain energy of the initial state.
   /// Names the law set and the sizes of their states, so a checkpoint from another build or
   /// another simulation type is refused with a clear message.
   static std::string checkpoint_signature() {
@@ -464,6 +299,11 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     return s + ":" + Integ::name;
   }
 
+  /// Before the first step: forces of the initial configuration (contacts found and loaded
+  /// with zero increments: nothing has moved yet), so that the first half-kick of velocity
+  /// Verlet uses F⁰ and the centred-difference scheme can take v^{½} = v⁰ + ½dt·F⁰/m
+  /// (without these the schemes drop to first order). The ledger starts after this, from the
+  /// kinetic and strain energy of the initial state.
   void start(double dt) {
     ledger_started_ = true;
     if (neighbors_.needs_rebuild(particles_)) rebuild(dt);
@@ -534,14 +374,12 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     const Store& p = particles_;
     neighbors_.build(p, [&](std::size_t a, std::size_t b) { return p.body[a] >= 0 && p.body[a] == p.body[b]; },
                      core::threads_used(options_.threads));
-    pair_contact_.assign(neighbors_.pair_count(), kNoContact);
+    contacts_.reset_slots(neighbors_.pair_count());
     for_each_law([&]<std::size_t I>() {  // every contact has its own pair, so its own slot
-      auto& cl = std::get<I>(contacts_);
+      const auto& cl = contacts_.template list<I>();
       core::for_each_chunk(core::chunk_count(cl.size()), options_.threads, [&](std::size_t k) {
-        for (std::size_t c = k * core::kChunkSize; c < std::min(cl.size(), (k + 1) * core::kChunkSize); ++c) {
-          cl.pair[c] = neighbors_.find(cl.i[c], cl.j[c]);
-          if (cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = encode(I, c);
-        }
+        for (std::size_t c = k * core::kChunkSize; c < std::min(cl.size(), (k + 1) * core::kChunkSize); ++c)
+          contacts_.template attach<I>(c, neighbors_.find(cl.i[c], cl.j[c]));
       });
     });
     std::apply([&](auto&... b) {
@@ -578,7 +416,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     for (std::size_t a = first; a < last; ++a) {
       const double xa = p.x[a], ya = p.y[a], za = p.z[a], ra = p.radius[a] + reach_extra;
       for (std::uint32_t k = offsets[a]; k < offsets[a + 1]; ++k) {
-        if (pair_contact_[k] != kNoContact) continue;
+        if (!contacts_.slot_free(k)) continue;
         const std::uint32_t b = nbr[k];
         const double dx = p.x[b] - xa, dy = p.y[b] - ya, dz = p.z[b] - za;
         const double reach = ra + p.radius[b];
@@ -602,9 +440,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       else L::initialize(params, g, s);
       if (start_at_rest_) L::start_at_rest(params, g, s);
       if (!L::keeps_contact(params, g, s)) return;
-      auto& cl = std::get<I>(contacts_);
-      const std::size_t c = cl.add(a, b, group, choice.params, slot, s);
-      pair_contact_[slot] = encode(I, c);
+      contacts_.template add<I>(a, b, group, choice.params, slot, s);
       changed_[I] = true;
     });
   }
@@ -621,7 +457,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   template <std::size_t I>
   void law_forces(double dt) {
     using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-    auto& cl = std::get<I>(contacts_);
+    auto& cl = contacts_.template list<I>();
     const auto& params = groups_.template params<I>();
     Store& p = particles_;
     const std::size_t m = cl.size(), n_groups = tallies_.size(), chunks = core::chunk_count(m);
@@ -702,7 +538,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       });
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
-    for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) remove_contact<I>(*it);
+    for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) contacts_.template remove<I>(*it);
     // Swap-removals and appended contacts scramble the list; once an eighth of it is out of
     // particle order it is sorted back, so a contact chunk keeps touching one range of particles
     // (cache lines stay on one core; two threads gain). Not in a loose packing (fewer contacts
@@ -710,9 +546,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     // it saves). The test reads the list alone, so a resumed run sorts when the uninterrupted
     // one does.
     if ((!removals_.empty() || changed_[I]) && 4 * cl.size() >= p.size() && 8 * cl.out_of_order() > cl.size()) {
-      cl.sort_by_pair([&](std::size_t c) {
-        if (cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = encode(I, c);
-      });
+      contacts_.template sort_by_pair<I>();
       ++contact_sorts_;
     }
     changed_[I] = false;
@@ -741,44 +575,12 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     record.pending = false;
   }
 
-  bool is_bonded_code(std::uint32_t code) const {
-    bool bonded = false;
-    dispatch_law(code >> 28, [&]<std::size_t I>() {
-      using L = std::tuple_element_t<I, std::tuple<Laws...>>;
-      if constexpr (L::bonded) bonded = L::is_bonded(std::get<I>(contacts_).state[code & 0x0FFFFFFFu]);
-    });
-    return bonded;
-  }
-  void remove_encoded(std::uint32_t code) {
-    dispatch_law(code >> 28, [&]<std::size_t I>() { remove_contact<I>(code & 0x0FFFFFFFu); });
-  }
-  /// A contact of pair (a, b) that is not in the neighbour list (bonded pairs far apart).
-  void remove_pair_without_slot(std::uint32_t a, std::uint32_t b) {
-    for_each_law([&]<std::size_t I>() {
-      auto& cl = std::get<I>(contacts_);
-      for (std::size_t c = 0; c < cl.size(); ++c)
-        if (cl.i[c] == a && cl.j[c] == b) {
-          remove_contact<I>(c);
-          return;
-        }
-    });
-  }
-
-  template <std::size_t I>
-  void remove_contact(std::size_t c) {
-    auto& cl = std::get<I>(contacts_);
-    if (cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = kNoContact;
-    const std::size_t moved = cl.swap_remove(c);
-    if (moved != c && cl.pair[c] != neighbor::kNoSlot) pair_contact_[cl.pair[c]] = encode(I, c);
-  }
-
   Store particles_;
   Groups groups_;
   Integ integrator_;
   std::tuple<Boundaries...> boundaries_;
-  std::tuple<core::ContactList<Laws>...> contacts_;
+  Contacts contacts_;
   neighbor::VerletList neighbors_;
-  std::vector<std::uint32_t> pair_contact_;  ///< per neighbour-list slot: encoded (law, contact)
   std::vector<contact::EnergyTally> tallies_;  ///< per contact group
   std::vector<std::size_t> removals_;
   // Scratch of the parallel loops (not state: never saved, any content on entry).
