@@ -185,3 +185,77 @@ TEST_CASE("calibration: single-purpose helpers and unknown group names") {
   }
   CHECK_THROWS_AS((void)lab::scale_group_moduli(base, {"matrix-matrix"}, 0.0), InputError);
 }
+
+namespace {
+// A law's parameters with names of its own: the calibration finds them by their role tags.
+struct RenamedSpringParams {
+  double k_normal = 4e6, k_shear = 1e6, modulus = 0.0, ratio = 4.0, break_stress = 5e6;
+  double effective_modulus = 7.0;  // named like a modulus but untagged: not a modulus to the calibration
+  static constexpr auto fields() {
+    using detail::field;
+    using detail::Role;
+    using B = detail::Bound;
+    using P = RenamedSpringParams;
+    return std::tuple{field("k_normal", &P::k_normal, B::non_negative, "N/m", Role::normal_stiffness),
+                      field("k_shear", &P::k_shear, B::non_negative, "N/m", Role::shear_stiffness),
+                      field("modulus", &P::modulus, B::non_negative, "Pa", Role::effective_modulus),
+                      field("ratio", &P::ratio, B::positive, "-", Role::stiffness_ratio),
+                      field("break_stress", &P::break_stress, B::non_negative, "Pa", Role::strength),
+                      field("effective_modulus", &P::effective_modulus, B::any, "-")};
+  }
+};
+
+template <class P>
+std::vector<std::string> tagged(detail::Role role, detail::Part part) {
+  std::vector<std::string> names;
+  P p{};
+  detail::for_each_field(p, [&](const auto& f, auto&) {
+    if (f.role == role && f.part == part) names.emplace_back(f.name);
+  });
+  return names;
+}
+}  // namespace
+
+TEST_CASE("calibration: roles are the field tables' tags, not field names") {
+  using detail::Part;
+  using detail::Role;
+  using V = std::vector<std::string>;
+  // The study's three laws carry the tags the calibration scales by (their values, here).
+  CHECK(tagged<contact::LinearParams>(Role::effective_modulus, Part::contact) == V{"effective_modulus"});
+  CHECK(tagged<contact::LinearParams>(Role::strength, Part::contact).empty());
+  CHECK(tagged<contact::LinearParallelBondParams>(Role::normal_stiffness, Part::contact) == V{"normal_stiffness"});
+  CHECK(tagged<contact::LinearParallelBondParams>(Role::normal_stiffness, Part::bond) == V{"bond_normal_stiffness"});
+  CHECK(tagged<contact::LinearParallelBondParams>(Role::stiffness_ratio, Part::bond) == V{"bond_stiffness_ratio"});
+  CHECK(tagged<contact::LinearParallelBondParams>(Role::strength, Part::bond) == V{"bond_tensile_strength", "bond_cohesion"});
+  CHECK(tagged<contact::SoftBondParams>(Role::strength, Part::contact) == V{"bond_tensile_strength", "bond_cohesion"});
+  CHECK(tagged<contact::SoftBondParams>(Role::shear_stiffness, Part::contact) == V{"shear_stiffness"});
+  CHECK(tagged<contact::SoftBondParams>(Role::effective_modulus, Part::bond).empty());
+
+  // A law with other names: moduli and strengths scale, κ sets ks = kn/κ (stiffnesses given
+  // directly, modulus 0), and the untagged field named "effective_modulus" is left alone.
+  RenamedSpringParams p;
+  lab::calibration_detail::scale_moduli(p, 2.0);
+  lab::calibration_detail::scale_strengths(p, 0.5);
+  CHECK(p.k_normal == 8e6);
+  CHECK(p.k_shear == 2e6);
+  CHECK(p.break_stress == 2.5e6);
+  CHECK(p.effective_modulus == 7.0);
+  lab::calibration_detail::set_kappa(p, 2.0);
+  CHECK(p.ratio == 2.0);
+  CHECK(p.k_shear == 4e6);  // 8e6 / 2
+  // With a modulus the stiffnesses follow from it: ks is not touched.
+  p.modulus = 1e9;
+  lab::calibration_detail::set_kappa(p, 8.0);
+  CHECK(p.ratio == 8.0);
+  CHECK(p.k_shear == 4e6);
+
+  // A parallel bond with both sets given directly: κ sets each set's ks from its own kn.
+  contact::LinearParallelBondParams b;
+  b.effective_modulus = 0.0, b.normal_stiffness = 3e6, b.shear_stiffness = 1e6;
+  b.bond_effective_modulus = 0.0, b.bond_normal_stiffness = 6e12, b.bond_shear_stiffness = 1e12;
+  lab::calibration_detail::set_kappa(b, 1.5);
+  CHECK(b.shear_stiffness == approx(2e6).epsilon(1e-15));
+  CHECK(b.bond_shear_stiffness == approx(4e12).epsilon(1e-15));
+  CHECK(b.stiffness_ratio == 1.5);
+  CHECK(b.bond_stiffness_ratio == 1.5);
+}

@@ -45,11 +45,12 @@ struct LinearParams {
   static constexpr auto fields() {
     using detail::Bound;
     using detail::field;
+    using detail::Role;
     using P = LinearParams;
-    return std::tuple{field("normal_stiffness", &P::normal_stiffness, Bound::non_negative, "N/m"),
-                      field("shear_stiffness", &P::shear_stiffness, Bound::non_negative, "N/m"),
-                      field("effective_modulus", &P::effective_modulus, Bound::non_negative, "Pa"),
-                      field("stiffness_ratio", &P::stiffness_ratio, Bound::positive, "-"),
+    return std::tuple{field("normal_stiffness", &P::normal_stiffness, Bound::non_negative, "N/m", Role::normal_stiffness),
+                      field("shear_stiffness", &P::shear_stiffness, Bound::non_negative, "N/m", Role::shear_stiffness),
+                      field("effective_modulus", &P::effective_modulus, Bound::non_negative, "Pa", Role::effective_modulus),
+                      field("stiffness_ratio", &P::stiffness_ratio, Bound::positive, "-", Role::stiffness_ratio),
                       field("friction", &P::friction, Bound::non_negative, "-"),
                       field("normal_damping_ratio", &P::normal_damping_ratio, Bound::non_negative, "-"),
                       field("shear_damping_ratio", &P::shear_damping_ratio, Bound::non_negative, "-"),

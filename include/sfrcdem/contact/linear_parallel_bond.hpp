@@ -73,15 +73,20 @@ struct LinearParallelBondParams : LinearParams {
   static constexpr auto bond_fields() {
     using detail::Bound;
     using detail::field;
+    using detail::Part;
+    using detail::Role;
     using P = LinearParallelBondParams;
     return std::tuple{
         field("bond_radius_multiplier", &P::bond_radius_multiplier, Bound::positive, "-"),
-        field("bond_normal_stiffness", &P::bond_normal_stiffness, Bound::non_negative, "Pa/m"),
-        field("bond_shear_stiffness", &P::bond_shear_stiffness, Bound::non_negative, "Pa/m"),
-        field("bond_effective_modulus", &P::bond_effective_modulus, Bound::non_negative, "Pa"),
-        field("bond_stiffness_ratio", &P::bond_stiffness_ratio, Bound::positive, "-"),
-        field("bond_tensile_strength", &P::bond_tensile_strength, Bound::non_negative, "Pa"),
-        field("bond_cohesion", &P::bond_cohesion, Bound::non_negative, "Pa"),
+        field("bond_normal_stiffness", &P::bond_normal_stiffness, Bound::non_negative, "Pa/m", Role::normal_stiffness,
+              Part::bond),
+        field("bond_shear_stiffness", &P::bond_shear_stiffness, Bound::non_negative, "Pa/m", Role::shear_stiffness,
+              Part::bond),
+        field("bond_effective_modulus", &P::bond_effective_modulus, Bound::non_negative, "Pa", Role::effective_modulus,
+              Part::bond),
+        field("bond_stiffness_ratio", &P::bond_stiffness_ratio, Bound::positive, "-", Role::stiffness_ratio, Part::bond),
+        field("bond_tensile_strength", &P::bond_tensile_strength, Bound::non_negative, "Pa", Role::strength, Part::bond),
+        field("bond_cohesion", &P::bond_cohesion, Bound::non_negative, "Pa", Role::strength, Part::bond),
         field("bond_friction_angle", &P::bond_friction_angle, Bound::non_negative, "deg"),
         field("moment_contribution_factor", &P::moment_contribution_factor, Bound::unit_interval, "-"),
         field("bond_strength_scatter", &P::bond_strength_scatter, Bound::non_negative, "-"),

@@ -92,12 +92,13 @@ struct SoftBondParams {
   static constexpr auto fields() {
     using detail::Bound;
     using detail::field;
+    using detail::Role;
     using P = SoftBondParams;
     return std::tuple{
-        field("normal_stiffness", &P::normal_stiffness, Bound::non_negative, "Pa/m"),
-        field("shear_stiffness", &P::shear_stiffness, Bound::non_negative, "Pa/m"),
-        field("effective_modulus", &P::effective_modulus, Bound::non_negative, "Pa"),
-        field("stiffness_ratio", &P::stiffness_ratio, Bound::positive, "-"),
+        field("normal_stiffness", &P::normal_stiffness, Bound::non_negative, "Pa/m", Role::normal_stiffness),
+        field("shear_stiffness", &P::shear_stiffness, Bound::non_negative, "Pa/m", Role::shear_stiffness),
+        field("effective_modulus", &P::effective_modulus, Bound::non_negative, "Pa", Role::effective_modulus),
+        field("stiffness_ratio", &P::stiffness_ratio, Bound::positive, "-", Role::stiffness_ratio),
         field("friction", &P::friction, Bound::non_negative, "-"),
         field("normal_damping_ratio", &P::normal_damping_ratio, Bound::non_negative, "-"),
         field("shear_damping_ratio", &P::shear_damping_ratio, Bound::non_negative, "-"),
@@ -105,8 +106,8 @@ struct SoftBondParams {
         field("reference_gap", &P::reference_gap, Bound::any, "m"),
         field("normal_update_mode", &P::normal_update_mode, Bound::non_negative, "-"),
         field("bond_radius_multiplier", &P::bond_radius_multiplier, Bound::positive, "-"),
-        field("bond_tensile_strength", &P::bond_tensile_strength, Bound::non_negative, "Pa"),
-        field("bond_cohesion", &P::bond_cohesion, Bound::non_negative, "Pa"),
+        field("bond_tensile_strength", &P::bond_tensile_strength, Bound::non_negative, "Pa", Role::strength),
+        field("bond_cohesion", &P::bond_cohesion, Bound::non_negative, "Pa", Role::strength),
         field("bond_friction_angle", &P::bond_friction_angle, Bound::non_negative, "deg"),
         field("moment_contribution_factor", &P::moment_contribution_factor, Bound::unit_interval, "-"),
         field("softening_factor", &P::softening_factor, Bound::non_negative, "-"),

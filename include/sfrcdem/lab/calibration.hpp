@@ -32,6 +32,7 @@
 
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/group_table.hpp"
+#include "sfrcdem/detail/fields.hpp"
 #include "sfrcdem/io/json_params.hpp"
 #include "sfrcdem/lab/uniaxial_compression.hpp"
 #include "sfrcdem/specimen/specimen.hpp"
@@ -215,30 +216,50 @@ struct GroupScaling {
 };
 
 namespace calibration_detail {
+using detail::Part;
+using detail::Role;
+/// Calls f(value) for every floating-point field of `p` tagged `role` (in `part`, if given).
+template <class P, class F>
+void for_each_role(P& p, Role role, F&& f, const Part* part = nullptr) {
+  detail::for_each_field(p, [&](const auto& fd, auto& v) {
+    if constexpr (std::is_floating_point_v<std::remove_cvref_t<decltype(v)>>)
+      if (fd.role == role && (part == nullptr || fd.part == *part)) f(v);
+  });
+}
+/// E*, kn, ks of every stiffness set × f.
 template <class P>
 void scale_moduli(P& p, double f) {
-  if constexpr (requires { p.effective_modulus; }) p.effective_modulus *= f;
-  if constexpr (requires { p.normal_stiffness; }) p.normal_stiffness *= f;
-  if constexpr (requires { p.shear_stiffness; }) p.shear_stiffness *= f;
-  if constexpr (requires { p.bond_effective_modulus; }) p.bond_effective_modulus *= f;
-  if constexpr (requires { p.bond_normal_stiffness; }) p.bond_normal_stiffness *= f;
-  if constexpr (requires { p.bond_shear_stiffness; }) p.bond_shear_stiffness *= f;
+  for (const Role r : {Role::effective_modulus, Role::normal_stiffness, Role::shear_stiffness})
+    for_each_role(p, r, [&](double& v) { v *= f; });
 }
+/// Every strength × f.
 template <class P>
 void scale_strengths(P& p, double f) {
-  if constexpr (requires { p.bond_tensile_strength; }) p.bond_tensile_strength *= f;
-  if constexpr (requires { p.bond_cohesion; }) p.bond_cohesion *= f;
+  for_each_role(p, Role::strength, [&](double& v) { v *= f; });
 }
+/// κ of every stiffness set = kappa; where the set gives kn and ks directly (E* = 0), ks = kn/κ.
 template <class P>
 void set_kappa(P& p, double kappa) {
-  if constexpr (requires { p.stiffness_ratio; }) {
-    p.stiffness_ratio = kappa;
-    if (p.effective_modulus == 0.0) p.shear_stiffness = p.normal_stiffness / kappa;
+  for (const Part part : {Part::contact, Part::bond}) {
+    bool has_ratio = false;
+    double modulus = -1.0, kn = 0.0;
+    double* ks = nullptr;
+    for_each_role(p, Role::stiffness_ratio, [&](double& v) { v = kappa, has_ratio = true; }, &part);
+    for_each_role(p, Role::effective_modulus, [&](double& v) { modulus = v; }, &part);
+    for_each_role(p, Role::normal_stiffness, [&](double& v) { kn = v; }, &part);
+    for_each_role(p, Role::shear_stiffness, [&](double& v) { ks = &v; }, &part);
+    if (has_ratio && modulus == 0.0 && ks != nullptr) *ks = kn / kappa;
   }
-  if constexpr (requires { p.bond_stiffness_ratio; }) {
-    p.bond_stiffness_ratio = kappa;
-    if (p.bond_effective_modulus == 0.0) p.bond_shear_stiffness = p.bond_normal_stiffness / kappa;
-  }
+}
+/// The first field of `p` tagged `role` in `part`, or NaN.
+template <class P>
+double role_value(const P& p, Role role, Part part) {
+  double out = std::numeric_limits<double>::quiet_NaN();
+  bool found = false;
+  for_each_role(p, role, [&](const double& v) {
+    if (!found) out = v, found = true;
+  }, &part);
+  return out;
 }
 inline bool named(const std::vector<std::string>& names, const std::string& n) {
   return std::find(names.begin(), names.end(), n) != names.end();
@@ -339,7 +360,8 @@ double group_stiffness_ratio(const core::GroupTable<Laws...>& table, const std::
       if (!c->valid()) continue;
       core::GroupTable<Laws...>::visit_law(c->law, [&]<std::size_t I>() {
         const auto& p = table.template params<I>()[c->params];
-        if constexpr (requires { p.stiffness_ratio; }) kappa = p.stiffness_ratio;
+        const double k = calibration_detail::role_value(p, detail::Role::stiffness_ratio, detail::Part::contact);
+        if (!std::isnan(k)) kappa = k;
       });
     }
   }

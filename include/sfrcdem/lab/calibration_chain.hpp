@@ -158,8 +158,9 @@ CalibrationChainResult calibration_chain(const specimen::SpecimenGroups& start, 
     if (!ok) {
       const double factor = p.fiber_modulus / e;
       table = transform_groups(table, [&](auto& prm, const std::string& name) {
-        if constexpr (requires { prm.bond_effective_modulus; })
-          if (name == kFiberGroup) prm.bond_effective_modulus *= factor;
+        const detail::Part bond = detail::Part::bond;
+        if (name == kFiberGroup)
+          calibration_detail::for_each_role(prm, detail::Role::effective_modulus, [&](double& v) { v *= factor; }, &bond);
       });
       e = measure(table);
       ok = std::abs(e / p.fiber_modulus - 1.0) <= p.fiber_modulus_tolerance;
