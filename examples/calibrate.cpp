@@ -11,7 +11,7 @@
 // the config and the version), DIR/groups.json (the calibrated group table, usable as "groups"
 // by compression and shpb) and DIR/stress_strain_<k>.csv for each measurement k.
 //
-// Default: the mortar stage on a Ø10 × 20 mm matrix-only cylinder (about 1 000 balls), from the
+// Default (data/calibrate_default_config.json): the mortar stage on a Ø10 × 20 mm matrix-only cylinder (about 1 000 balls), from the
 // study's table with a tenth of its bond strengths, to E = 20 GPa, UCS = 45 MPa, ν = 0.18 — the
 // ν a specimen this small reaches with κ ≤ 3 (docs/lab.md §4).
 #include <chrono>
@@ -20,11 +20,12 @@
 #include <string>
 #include <vector>
 
+#include <sfrcdem/data/calibrate_default_config.hpp>
 #include <sfrcdem/io/atomic_file.hpp>
+#include <sfrcdem/io/calibration_json.hpp>
 #include <sfrcdem/io/group_table_json.hpp>
-#include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/lab/calibration.hpp>
-#include <sfrcdem/specimen/builder.hpp>
+#include <sfrcdem/specimen/specimen_source.hpp>
 #include <sfrcdem/version.hpp>
 
 #include "example_cli.hpp"
@@ -34,117 +35,34 @@ using io::Json;
 
 namespace {
 
-const char* kDefaultConfig = R"json({
-  "description": "Mortar stage: fit matrix-matrix moduli, strengths and kappa to E, UCS and nu",
-  "specimen": {
-    "description": "calibration cylinder: mortar, 10 mm x 20 mm",
-    "seed": 2026,
-    "domain": {"shape": "cylinder", "diameter": 0.010, "height": 0.020},
-    "aggregate": {"volume_fraction": 0.0},
-    "fiber": {"volume_fraction": 0.0},
-    "matrix": {"min_radius": 0.00045, "max_radius": 0.00072, "target_porosity": 0.43, "density": 3000.0}
-  },
-  "specimen_file": "",
-  "groups": "study",
-  "stage": {
-    "modulus_groups": ["matrix-matrix"],
-    "strength_groups": ["matrix-matrix"],
-    "stiffness_ratio_groups": ["matrix-matrix"],
-    "fit_stiffness_ratio": true
-  },
-  "start": {"modulus_factor": 1.0, "strength_factor": 0.1, "stiffness_ratio": 1.5},
-  "targets": {
-    "youngs_modulus": 20.0e9,
-    "ucs": 45.0e6,
-    "poisson_ratio": 0.18,
-    "modulus_tolerance": 0.03,
-    "ucs_tolerance": 0.03,
-    "poisson_tolerance": 0.015,
-    "max_iterations": 6,
-    "stiffness_ratio_min": 1.0,
-    "stiffness_ratio_max": 10.0
-  },
-  "test": {
-    "platen_speed": 0.125,
-    "max_axial_strain": 0.02,
-    "post_peak_stress_fraction": 0.7,
-    "local_damping": 0.7,
-    "relax_steps": 2000,
-    "record_interval": 50,
-    "time_step_safety": 0.5,
-    "platen_contact": {"effective_modulus": 100.0e9, "stiffness_ratio": 1.5, "friction": 0.0}
-  }
-})json";
-
-double number_or(const Json& j, const std::string& path, const char* key, double fallback) {
-  return j.contains(key) ? io::number(j, path, key) : fallback;
-}
-
 int run(const examples::Options& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
-  const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "groups"});
+  const Json config = io::read_config(data::calibrate_default_config_json, opt.config_path, {"specimen", "groups"});
   io::require_keys(config, "config",
                    {"description", "specimen", "specimen_file", "groups", "stage", "start", "targets", "test"});
   const specimen::SpecimenGroups base = io::study_or_group_table(config.at("groups"), "config.groups");
-
-  const Json& st = examples::object(config, "config", "stage");
-  io::require_keys(st, "config.stage", {"modulus_groups", "strength_groups", "stiffness_ratio_groups", "fit_stiffness_ratio"});
-  lab::GroupScaling sel;
-  sel.modulus_groups = examples::names(st.at("modulus_groups"), "config.stage.modulus_groups");
-  sel.strength_groups = examples::names(st.at("strength_groups"), "config.stage.strength_groups");
-  sel.stiffness_ratio_groups = examples::names(st.at("stiffness_ratio_groups"), "config.stage.stiffness_ratio_groups");
-  if (!st.at("fit_stiffness_ratio").is_boolean()) throw InputError("config.stage.fit_stiffness_ratio must be true or false");
-  sel.set_stiffness_ratio = st.at("fit_stiffness_ratio").get<bool>();
-
-  const Json& tj = examples::object(config, "config", "targets");
-  io::require_keys(tj, "config.targets", {"youngs_modulus", "ucs", "poisson_ratio", "modulus_tolerance", "ucs_tolerance",
-                                          "poisson_tolerance", "max_iterations", "stiffness_ratio_min", "stiffness_ratio_max"});
-  lab::CalibrationTargets targets;
-  targets.youngs_modulus = number_or(tj, "config.targets", "youngs_modulus", 0.0);
-  targets.ucs = number_or(tj, "config.targets", "ucs", 0.0);
-  targets.poisson_ratio = number_or(tj, "config.targets", "poisson_ratio", -1.0);
-  targets.modulus_tolerance = number_or(tj, "config.targets", "modulus_tolerance", targets.modulus_tolerance);
-  targets.ucs_tolerance = number_or(tj, "config.targets", "ucs_tolerance", targets.ucs_tolerance);
-  targets.poisson_tolerance = number_or(tj, "config.targets", "poisson_tolerance", targets.poisson_tolerance);
-  const double iterations = number_or(tj, "config.targets", "max_iterations", targets.max_iterations);
-  require(iterations >= 1 && iterations == std::floor(iterations) && iterations < 1000, "config.targets.max_iterations",
-          "a whole number in [1, 999]", iterations);
-  targets.max_iterations = static_cast<int>(iterations);
-  targets.stiffness_ratio_min = number_or(tj, "config.targets", "stiffness_ratio_min", targets.stiffness_ratio_min);
-  targets.stiffness_ratio_max = number_or(tj, "config.targets", "stiffness_ratio_max", targets.stiffness_ratio_max);
+  const lab::GroupScaling sel = io::calibration_stage_from_json(io::required_object(config, "config", "stage"), "config.stage");
+  const lab::CalibrationTargets targets =
+      io::params_from_json<lab::CalibrationTargets>(io::required_object(config, "config", "targets"), "config.targets");
   if (!sel.set_stiffness_ratio && targets.fits_poisson())
     throw InputError("config.targets.poisson_ratio needs config.stage.fit_stiffness_ratio = true (or remove it)");
-  targets.validate("config.targets.");
-
-  const Json& sj = examples::object(config, "config", "start");
-  io::require_keys(sj, "config.start", {"modulus_factor", "strength_factor", "stiffness_ratio"});
-  lab::MicroScaling start;
-  start.modulus_factor = number_or(sj, "config.start", "modulus_factor", 1.0);
-  start.strength_factor = number_or(sj, "config.start", "strength_factor", 1.0);
-  const double table_kappa = sel.stiffness_ratio_groups.empty()
-                                 ? 1.5
-                                 : lab::group_stiffness_ratio(base, sel.stiffness_ratio_groups.front());
-  start.stiffness_ratio = number_or(sj, "config.start", "stiffness_ratio", table_kappa);
+  // κ starts from the table's unless config.start gives it.
+  lab::MicroScaling first;
+  first.stiffness_ratio =
+      sel.stiffness_ratio_groups.empty() ? 1.5 : lab::group_stiffness_ratio(base, sel.stiffness_ratio_groups.front());
+  const lab::MicroScaling start =
+      io::params_from_json<lab::MicroScaling>(io::required_object(config, "config", "start"), "config.start", first);
 
   lab::UniaxialCompressionParams defaults;
   defaults.progress = false;
   const lab::UniaxialCompressionParams test =
-      lab::uniaxial_params_from_json(examples::object(config, "config", "test"), "config.test", defaults);
+      lab::uniaxial_params_from_json(io::required_object(config, "config", "test"), "config.test", defaults);
 
   // The specimen, built or loaded.
-  const Json& file = config.at("specimen_file");
-  if (!file.is_string()) throw InputError("config.specimen_file must be a path (a string; \"\" to build the specimen)");
-  specimen::Specimen s;
-  const bool built = file.get<std::string>().empty();
-  if (built) {
-    specimen::BuildOptions b;
-    b.progress = !opt.quiet;
-    s = specimen::build_specimen(specimen::spec_from_json(examples::object(config, "config", "specimen"), "config.specimen"), b);
-  } else {
-    s = specimen::load_specimen(file.get<std::string>());
-  }
+  const specimen::SpecimenSource source = specimen::specimen_from_config(config, !opt.quiet);
+  const specimen::Specimen& s = source.specimen;
   const std::filesystem::path out(opt.out_dir);
-  if (built) specimen::save_specimen(s, out / "specimen.json");
+  if (source.built) specimen::save_specimen(s, out / "specimen.json");
 
   // The loop.
   std::size_t k = 0;
@@ -173,7 +91,7 @@ int run(const examples::Options& opt) {
                        {"poisson_ratio", result.measured.poisson_ratio},
                        {"ucs_pa", result.measured.ucs}};
   results["runs"] = runs;
-  results["specimen"] = {{"source", built ? "built" : "loaded"},
+  results["specimen"] = {{"source", source.built ? "built" : "loaded"},
                          {"particles", s.particles.size()},
                          {"matrix_porosity", s.report.matrix_porosity.achieved},
                          {"locked_in_mean_stress_pa", s.report.mean_stress}};
@@ -196,4 +114,6 @@ int run(const examples::Options& opt) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return examples::run_example("calibrate", kDefaultConfig, "out/calibrate", argc, argv, run); }
+int main(int argc, char** argv) {
+  return examples::run_example("calibrate", data::calibrate_default_config_json, "out/calibrate", argc, argv, run);
+}

@@ -22,29 +22,26 @@
 // state), DIR/vtk/ (VTK frames at the strains of config.vtk and at the end) and, for a built
 // specimen, DIR/specimen.json + specimen.bin (reloadable with "specimen_file").
 //
-// Default: the small SFRC1 cylinder of examples/build_specimen (Ø20 × 40 mm, 30 % of 4–8 mm
+// Default (data/compression_default_config.json): the small SFRC1 cylinder of examples/build_specimen (Ø20 × 40 mm, 30 % of 4–8 mm
 // aggregates, 1 % of 12 mm fibres, about 10 800 particles) with the calibrated groups
 // (data/calibrated_groups.json, docs/calibration.md), bonded stress free, at 6.25 1/s to 50 %
 // of the peak after it: a concrete-like curve (docs/calibration.md §4). "groups": "study" runs
 // the study's table as printed (UCS ≈ 350 MPa on mortar: docs/lab.md §4).
 #include <chrono>
 #include <cmath>
-#include <limits>
-#include <optional>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <vector>
 
 #include <sfrcdem/core/stop_request.hpp>
+#include <sfrcdem/data/compression_default_config.hpp>
 #include <sfrcdem/io/atomic_file.hpp>
-#include <sfrcdem/io/vtk_series.hpp>
+#include <sfrcdem/io/calibration_json.hpp>
 #include <sfrcdem/io/group_table_json.hpp>
-#include <sfrcdem/io/json_params.hpp>
-#include <sfrcdem/lab/calibration.hpp>
+#include <sfrcdem/io/vtk_series.hpp>
 #include <sfrcdem/lab/specimen_outputs.hpp>
 #include <sfrcdem/lab/uniaxial_compression.hpp>
-#include <sfrcdem/specimen/builder.hpp>
+#include <sfrcdem/specimen/specimen_source.hpp>
 #include <sfrcdem/version.hpp>
 
 #include "example_cli.hpp"
@@ -54,105 +51,30 @@ using io::Json;
 
 namespace {
 
-const char* kDefaultConfig = R"json({
-  "description": "Quasi-static UCS test of a small SFRC1 cylinder with the calibrated groups",
-  "specimen": {
-    "description": "small SFRC1 cylinder (1 % straight fibres), 20 mm x 40 mm",
-    "seed": 2024,
-    "domain": {"shape": "cylinder", "diameter": 0.020, "height": 0.040},
-    "aggregate": {"volume_fraction": 0.30, "sieve_curve": [[0.004, 0.0], [0.0055, 45.0], [0.008, 100.0]],
-                  "density": 2700.0, "min_gap": 0.0001},
-    "fiber": {"volume_fraction": 0.01, "ball_radius": 0.0005, "balls_per_fiber": 12, "shape": "straight",
-              "orientation": "isotropic", "placement": "after_aggregates", "density": 7800.0},
-    "matrix": {"min_radius": 0.00045, "max_radius": 0.00072, "target_porosity": 0.47, "density": 3000.0}
-  },
-  "specimen_file": "",
-  "groups": "calibrated",
-  "scaling": {
-    "modulus_groups": [],
-    "strength_groups": [],
-    "stiffness_ratio_groups": [],
-    "modulus_factor": 1.0,
-    "strength_factor": 1.0,
-    "stiffness_ratio": 0.0
-  },
-  "test": {
-    "platen_speed": 0.25,
-    "max_axial_strain": 0.01,
-    "post_peak_stress_fraction": 0.5,
-    "local_damping": 0.7,
-    "relax_steps": 2000,
-    "record_interval": 50,
-    "time_step_safety": 0.5,
-    "itz_strain": 0.0025,
-    "itz_group": "matrix-aggregate",
-    "platen_contact": {"effective_modulus": 100.0e9, "stiffness_ratio": 1.5, "friction": 0.0}
-  },
-  "vtk": {"strains": [0.001, 0.002, 0.003], "end": true}
-})json";
-
-/// config.scaling applied to the table (stiffness_ratio 0: κ left as the table has it).
-specimen::SpecimenGroups apply_scaling(const specimen::SpecimenGroups& groups, const Json& j) {
-  const std::string path = "config.scaling";
-  io::require_keys(j, path, {"modulus_groups", "strength_groups", "stiffness_ratio_groups", "modulus_factor",
-                             "strength_factor", "stiffness_ratio"});
-  lab::GroupScaling sel;
-  sel.modulus_groups = j.contains("modulus_groups") ? examples::names(j.at("modulus_groups"), path + ".modulus_groups")
-                                                    : std::vector<std::string>{};
-  sel.strength_groups = j.contains("strength_groups") ? examples::names(j.at("strength_groups"), path + ".strength_groups")
-                                                      : std::vector<std::string>{};
-  sel.stiffness_ratio_groups = j.contains("stiffness_ratio_groups")
-                                   ? examples::names(j.at("stiffness_ratio_groups"), path + ".stiffness_ratio_groups")
-                                   : std::vector<std::string>{};
-  lab::MicroScaling s;
-  s.modulus_factor = j.contains("modulus_factor") ? io::number(j, path, "modulus_factor") : 1.0;
-  s.strength_factor = j.contains("strength_factor") ? io::number(j, path, "strength_factor") : 1.0;
-  s.stiffness_ratio = j.contains("stiffness_ratio") ? io::number(j, path, "stiffness_ratio") : 0.0;
-  require_positive(path + ".modulus_factor", s.modulus_factor);
-  require_positive(path + ".strength_factor", s.strength_factor);
-  require_non_negative(path + ".stiffness_ratio", s.stiffness_ratio);
-  sel.set_stiffness_ratio = s.stiffness_ratio > 0;
-  lab::require_groups(groups, sel.modulus_groups, path + ".modulus_groups");
-  lab::require_groups(groups, sel.strength_groups, path + ".strength_groups");
-  lab::require_groups(groups, sel.stiffness_ratio_groups, path + ".stiffness_ratio_groups");
-  return lab::scale_groups(groups, sel, s);
-}
-
 int run(const examples::Options& opt) {
   const auto wall_start = std::chrono::steady_clock::now();
-  const Json config = examples::read_config(kDefaultConfig, opt.config_path, {"specimen", "groups", "scaling"});
+  const Json config = io::read_config(data::compression_default_config_json, opt.config_path, {"specimen", "groups", "scaling"});
   io::require_keys(config, "config", {"description", "specimen", "specimen_file", "groups", "scaling", "test", "vtk"});
-  const specimen::SpecimenGroups groups = apply_scaling(io::study_or_group_table(config.at("groups"), "config.groups"),
-                                                        examples::object(config, "config", "scaling"));
+  const specimen::SpecimenGroups groups = io::scaled_groups_from_json(
+      io::study_or_group_table(config.at("groups"), "config.groups"), io::required_object(config, "config", "scaling"),
+      "config.scaling");
   lab::UniaxialCompressionParams defaults;
   defaults.progress = !opt.quiet;
   const lab::UniaxialCompressionParams test =
-      lab::uniaxial_params_from_json(examples::object(config, "config", "test"), "config.test", defaults);
+      lab::uniaxial_params_from_json(io::required_object(config, "config", "test"), "config.test", defaults);
 
-  // 1. The specimen.
-  const auto build_start = std::chrono::steady_clock::now();
-  const Json& file = config.at("specimen_file");
-  if (!file.is_string()) throw InputError("config.specimen_file must be a path (a string; \"\" to build the specimen)");
-  const bool built = file.get<std::string>().empty();
+  // 1. The specimen: built or loaded; a resumed run takes the one its first run saved.
   const std::filesystem::path out(opt.out_dir), checkpoint = out / "checkpoint.bin";
   if (opt.resume && !std::filesystem::exists(checkpoint))
     throw InputError("--resume: no checkpoint " + checkpoint.string() + " (run without --resume first)");
-  specimen::Specimen s;
-  if (opt.resume && built) {
-    s = specimen::load_specimen(out / "specimen.json");  // the one the interrupted run built and saved
-  } else if (built) {
-    specimen::BuildOptions b;
-    b.progress = !opt.quiet;
-    s = specimen::build_specimen(specimen::spec_from_json(examples::object(config, "config", "specimen"), "config.specimen"), b);
-  } else {
-    s = specimen::load_specimen(file.get<std::string>());
-  }
-  const double build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
-  if (built && !opt.resume) specimen::save_specimen(s, out / "specimen.json");
+  const specimen::SpecimenSource source =
+      specimen::specimen_from_config(config, !opt.quiet, opt.resume ? out / "specimen.json" : std::filesystem::path());
+  const specimen::Specimen& s = source.specimen;
+  if (source.built) specimen::save_specimen(s, out / "specimen.json");
   if (!opt.quiet)
     std::fprintf(stderr, "compression: specimen of %zu particles (%zu aggregates, %zu fibres, %zu bonds) %s in %.1f s\n",
-                 s.particles.size(), s.aggregates.size(), s.fibers.size(), s.bonds.size(), built && !opt.resume ? "built" : "loaded",
-                 build_seconds);
+                 s.particles.size(), s.aggregates.size(), s.fibers.size(), s.bonds.size(),
+                 source.built ? "built" : "loaded", source.seconds);
 
   // 2. The test.
   lab::UniaxialCompression t(s, groups, test);
@@ -165,40 +87,33 @@ int run(const examples::Options& opt) {
                                  static_cast<unsigned long long>(t.steps_run()));
   }
   // VTK frames (docs/measurements.md §4) at the strains of config.vtk, into DIR/vtk.
-  io::FrameSchedule vtk = config.contains("vtk") ? io::frame_schedule_from_json(config.at("vtk"), "config.vtk")
-                                                 : io::FrameSchedule{};
-  std::optional<io::VtkSeries> series;
+  io::ScheduledFrames frames(config.contains("vtk") ? io::frame_schedule_from_json(config.at("vtk"), "config.vtk")
+                                                    : io::FrameSchedule{},
+                             out / "vtk", "compression");
+  if (opt.resume) frames.resume(t.simulation().time(), t.axial_strain());
   const observe::SpecimenAxes axes = observe::specimen_axes(s.particles, Vec3::UnitZ());
   auto write_frame = [&] {
     const auto& sim = t.simulation();
-    if (series->frames() > 0 && !(sim.time() > series->frame_times().back())) return;  // this instant is written
     const io::VtkDisc platens[] = {
         {Vec3(axes.centre.x(), axes.centre.y(), sim.template boundary<0>().shape().point.z()), Vec3::UnitZ(), axes.radius, "bottom_platen"},
         {Vec3(axes.centre.x(), axes.centre.y(), sim.template boundary<1>().shape().point.z()), -Vec3::UnitZ(), axes.radius, "top_platen"}};
-    series->write_frame(sim, sim.time(), s.fiber, platens);
+    frames.write(sim, s.fiber, platens);
   };
-  if (!vtk.empty()) {
-    series.emplace(out / "vtk", "compression");
-    if (opt.resume) {  // keep the frames up to the checkpoint's instant, and their strains
-      series->resume(std::nextafter(t.simulation().time(), std::numeric_limits<double>::infinity()));
-      vtk.skip_to(t.axial_strain());
-    }
-  }
   lab::CompressionRunOptions ro;
   ro.on_sample = [&](const lab::CompressionSample& c) {
-    if (series && vtk.due(c.axial_strain)) write_frame();
+    if (frames.due(c.axial_strain)) write_frame();
   };
   ro.checkpoint_path = checkpoint;
   ro.checkpoint_interval_s = opt.checkpoint_interval_s;
   const core::StopOnSignal stop_on_signal;  // SIGINT/SIGTERM: checkpoint at the next step, then exit
   const lab::UniaxialCompressionResult r = t.run(ro);
-  if (series && vtk.at_end()) write_frame();
+  if (frames.at_end()) write_frame();
 
   // 3. Outputs.
   Json results = lab::to_json(r, false);
   results["sfrcdem_version"] = version_string;
   results["config"] = config;
-  results["specimen"] = {{"source", built && !opt.resume ? "built" : "loaded"},
+  results["specimen"] = {{"source", source.built ? "built" : "loaded"},
                          {"particles", s.particles.size()},
                          {"aggregates", s.aggregates.size()},
                          {"fibers", s.fibers.size()},
@@ -210,7 +125,7 @@ int run(const examples::Options& opt) {
   results["resumed"] = opt.resume;
   results["threads_requested"] = opt.threads;
   results["threads_used"] = core::threads_used(opt.threads);
-  results["wall_time_s"] = {{"specimen", build_seconds},
+  results["wall_time_s"] = {{"specimen", source.seconds},
                             {"test", r.wall_seconds},
                             {"total", std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count()}};
   io::write_file_atomically(out / "stress_strain.csv", lab::curves_csv(r));
@@ -231,5 +146,6 @@ int run(const examples::Options& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return examples::run_example("compression", kDefaultConfig, "out/compression", argc, argv, run, /*checkpointing=*/true);
+  return examples::run_example("compression", data::compression_default_config_json, "out/compression", argc, argv, run,
+                               /*checkpointing=*/true);
 }

@@ -12,7 +12,6 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
-#include <vector>
 
 #include <sfrcdem/core/error.hpp>
 #include <sfrcdem/core/parallel.hpp>
@@ -72,22 +71,6 @@ inline Options parse_arguments(int argc, char** argv, std::string default_out_di
 
 /// The default config with the user's file merged over it (io/config_file.hpp).
 using io::read_config;
-
-/// j[key] as an object, or an InputError naming path.key.
-inline const io::Json& object(const io::Json& j, const std::string& path, const std::string& key) {
-  return io::required_object(j, path, key);
-}
-
-/// A JSON array of group names.
-inline std::vector<std::string> names(const io::Json& j, const std::string& path) {
-  if (!j.is_array()) throw InputError(path + " must be an array of group names");
-  std::vector<std::string> out;
-  for (const io::Json& v : j) {
-    if (!v.is_string()) throw InputError(path + " must be an array of group names");
-    out.push_back(v.get<std::string>());
-  }
-  return out;
-}
 
 /// A simulation's wall time per phase of its steps (observe/phase_times.hpp) as results.json
 /// writes it: seconds per phase, the force kernel per law, and the steps timed.

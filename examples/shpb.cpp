@@ -28,8 +28,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -40,7 +38,7 @@
 #include <sfrcdem/lab/static_strength.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 #include <sfrcdem/shpb/specimen_test.hpp>
-#include <sfrcdem/specimen/builder.hpp>
+#include <sfrcdem/specimen/specimen_source.hpp>
 
 #include "example_cli.hpp"
 
@@ -59,25 +57,18 @@ int run(const examples::Options& opt) {
   // takes the one its first run saved.
   const std::filesystem::path out(opt.out_dir);
   const std::filesystem::path checkpoint = out / "checkpoint.bin";
-  std::string file = io::specimen_file_of(config);
-  if (opt.resume) {
-    if (!std::filesystem::exists(checkpoint))
-      throw InputError("--resume: no checkpoint " + checkpoint.string() + " (run without --resume first)");
-    if (file.empty()) file = (out / "specimen.json").string();
-  }
-  const auto build_start = std::chrono::steady_clock::now();
-  specimen::BuildOptions build;
-  build.progress = !opt.quiet;
-  const specimen::Specimen s =
-      file.empty() ? specimen::build_specimen(io::specimen_spec_of(config), build) : specimen::load_specimen(file);
-  const double specimen_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - build_start).count();
+  if (opt.resume && !std::filesystem::exists(checkpoint))
+    throw InputError("--resume: no checkpoint " + checkpoint.string() + " (run without --resume first)");
+  const specimen::SpecimenSource source =
+      specimen::specimen_from_config(config, !opt.quiet, opt.resume ? out / "specimen.json" : std::filesystem::path());
+  const specimen::Specimen& s = source.specimen;
   sp.specimen_area = s.spec.domain.section_area();
   const lab::StaticStrength fcs =
       lab::static_strength_from_json(io::required_object(config, "config", "static_strength"), "config.static_strength",
                                      s.spec, setup.groups, out / "static_strength.json", !opt.quiet);
   sp.static_strength = fcs.known() ? fcs.value : 0.0;  // 0: no DIF
   sp.validate("config.");
-  if (file.empty()) {
+  if (source.built) {
     specimen::save_specimen(s, out / "specimen.json");
     specimen::write_vtu(s, out / "specimen.vtu");
   }
@@ -89,7 +80,7 @@ int run(const examples::Options& opt) {
   const shpb::BondsBefore bonds{sim.bond_count(), sim.bond_count_by_group()};
   if (!opt.quiet)
     std::fprintf(stderr, "shpb: specimen of %zu particles (%zu aggregates, %zu fibres) %s in %.1f s; %zu bonds\n",
-                 s.particles.size(), s.aggregates.size(), s.fibers.size(), file.empty() ? "built" : "loaded", specimen_s,
+                 s.particles.size(), s.aggregates.size(), s.fibers.size(), source.built ? "built" : "loaded", source.seconds,
                  bonds.total);
   sim.options().time_phases = true;
 
@@ -107,31 +98,23 @@ int run(const examples::Options& opt) {
                    static_cast<unsigned long long>(test.dem_steps()));
   }
   // VTK frames (docs/measurements.md §4) at the platen strains of config.vtk, into DIR/vtk.
-  io::FrameSchedule vtk = config.contains("vtk") ? io::frame_schedule_from_json(config.at("vtk"), "config.vtk")
-                                                 : io::FrameSchedule{};
-  std::optional<io::VtkSeries> series;
-  const observe::SpecimenAxes axes = observe::specimen_axes(s.particles, sp.axis);
+  io::ScheduledFrames frames(config.contains("vtk") ? io::frame_schedule_from_json(config.at("vtk"), "config.vtk")
+                                                    : io::FrameSchedule{},
+                             out / "vtk", "shpb");
   auto platen_strain = [&] {
     return (test.incident_platen().axial_displacement() - test.transmitted_platen().axial_displacement()) /
            test.specimen_length();
   };
+  if (opt.resume) frames.resume(test.specimen().time(), platen_strain());
+  const observe::SpecimenAxes axes = observe::specimen_axes(s.particles, sp.axis);
   auto write_frame = [&] {
-    const auto& dem = test.specimen();
-    if (series->frames() > 0 && !(dem.time() > series->frame_times().back())) return;  // this instant is written
     const io::VtkDisc bar_ends[] = {
         {axes.centre + (test.incident_platen().axial_displacement() - axes.half_length) * axes.axis, axes.axis,
          axes.radius, "incident_bar_end"},
         {axes.centre + (test.transmitted_platen().axial_displacement() + axes.half_length) * axes.axis, -axes.axis,
          axes.radius, "transmitted_bar_end"}};
-    series->write_frame(dem, dem.time(), s.fiber, bar_ends);
+    frames.write(test.specimen(), s.fiber, bar_ends);
   };
-  if (!vtk.empty()) {
-    series.emplace(out / "vtk", "shpb");
-    if (opt.resume) {  // keep the frames up to the checkpoint's instant, and their strains
-      series->resume(std::nextafter(test.specimen().time(), std::numeric_limits<double>::infinity()));
-      vtk.skip_to(platen_strain());
-    }
-  }
   shpb::ShpbRunOptions ro;
   ro.progress = !opt.quiet;
   ro.print_warnings = true;
@@ -140,10 +123,10 @@ int run(const examples::Options& opt) {
   const core::StopOnSignal stop_on_signal;  // SIGINT/SIGTERM: checkpoint at the next step, then exit
   const shpb::SplitHopkinsonResult r = test.run(
       [&](const shpb::SpecimenTest&) {
-        if (series && vtk.due(platen_strain())) write_frame();
+        if (frames.due(platen_strain())) write_frame();
       },
       ro);
-  if (series && vtk.at_end()) write_frame();
+  if (frames.at_end()) write_frame();
 
   // 4. Outputs: the records, and results.json (the test's, with this run's config and sources).
   shpb::write_records(test, r.waves, out);
@@ -158,8 +141,8 @@ int run(const examples::Options& opt) {
                   {"static_strength", lab::to_json(fcs)},
                   {"specimen_end", lab::write_specimen_outputs(test.specimen(), test.history(), out)},
                   {"resumed", opt.resume},
-                  {"wall_time_s", {{"specimen", specimen_s}, {"shpb", test.wall_seconds()}, {"total", wall_total}}}});
-  results["specimen"].update({{"source", file.empty() ? "built" : "loaded"},
+                  {"wall_time_s", {{"specimen", source.seconds}, {"shpb", test.wall_seconds()}, {"total", wall_total}}}});
+  results["specimen"].update({{"source", source.built ? "built" : "loaded"},
                               {"specimen_file", config.at("specimen_file")},
                               {"particles", s.particles.size()},
                               {"aggregates", s.aggregates.size()},

@@ -55,6 +55,7 @@
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 #include <sfrcdem/specimen/builder.hpp>
 #include <sfrcdem/specimen/specimen.hpp>
+#include <sfrcdem/specimen/specimen_source.hpp>
 #include <sfrcdem/specimen/specimen_spec.hpp>
 #include <sfrcdem/version.hpp>
 
@@ -303,7 +304,7 @@ template <class = void>
 void read_shpb_config(const std::filesystem::path& file) {
   const Json config = io::read_shpb_config(file.string());
   io::ShpbSetup tc = io::shpb_setup_from_json(config);
-  const specimen::SpecimenSpec spec = io::specimen_file_of(config).empty() ? io::specimen_spec_of(config) : specimen::SpecimenSpec{};
+  const specimen::SpecimenSpec spec = specimen::specimen_file_of(config).empty() ? specimen::specimen_spec_of(config) : specimen::SpecimenSpec{};
   tc.sp.specimen_area = spec.domain.section_area();
   const Json& strength = io::required_object(config, "config", "static_strength");
   const Json source = strength.value("source", Json()), results = strength.value("results_file", Json());

@@ -1,7 +1,8 @@
 #pragma once
 // The SHPB test of a DEM specimen read from its JSON config (the shpb program's, docs/shpb.md §8;
 // the W4 bench's): the default config, the contact groups, the platens' law, the bar line and
-// the incident source, the specimen to build or load. Every error names its config.* path.
+// the incident source (the specimen: specimen/specimen_source.hpp). Every error names its
+// config.* path.
 //
 // The default (data/shpb_default_config.json) is a Ø20 × 10 mm SFRC1 disc (1 % straight fibres)
 // between Ø20 mm steel bars, about 4,700 particles: 25 % of 2.36–4.75 mm polyhedral aggregates
@@ -22,7 +23,6 @@
 #include "sfrcdem/io/config_file.hpp"
 #include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/io/json_params.hpp"
-#include "sfrcdem/io/specimen_spec_json.hpp"
 #include "sfrcdem/shpb/shpb_params.hpp"
 #include "sfrcdem/sfrc_laws.hpp"
 
@@ -175,19 +175,6 @@ inline ShpbSetup shpb_setup_from_json(const Json& config) {
   sp.record_stride = whole(config, "config", "record_stride", 1);
   if (config.contains("history_stride")) sp.history_stride = whole(config, "config", "history_stride", 1);
   return c;
-}
-
-/// config.specimen_file: the saved specimen to load, or "" to build config.specimen.
-inline std::string specimen_file_of(const Json& config) {
-  const auto file = config.find("specimen_file");
-  if (file == config.end() || !file->is_string())
-    throw InputError("config.specimen_file must be a path (a string; \"\" to build the specimen)");
-  return file->get<std::string>();
-}
-
-/// The spec of the specimen to build: config.specimen (errors name config.specimen.*).
-inline specimen::SpecimenSpec specimen_spec_of(const Json& config) {
-  return specimen::spec_from_json(required_object(config, "config", "specimen"), "config.specimen");
 }
 
 }  // namespace sfrcdem::io

@@ -36,11 +36,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <numbers>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "sfrcdem/core/error.hpp"
@@ -541,5 +544,36 @@ inline FrameSchedule frame_schedule_from_json(const Json& j, const std::string& 
   if (const Json* e = find_member(j, "end")) at_end = read_bool(*e, path + ".end");
   return {std::move(strains), at_end};
 }
+
+/// A test's VTK frames: a FrameSchedule over a VtkSeries in `folder` (no series when the
+/// schedule is empty), for a run that may be resumed. The caller says what to draw at each
+/// frame; one instant never gets two frames (a scheduled strain met at the end, say).
+class ScheduledFrames {
+ public:
+  ScheduledFrames(FrameSchedule schedule, const std::filesystem::path& folder, std::string stem)
+      : schedule_(std::move(schedule)) {
+    if (!schedule_.empty()) series_.emplace(folder, std::move(stem));
+  }
+  /// A resumed run at `time_s` and measure `value`: the frames written before that instant are
+  /// kept, and the targets already passed are used up.
+  void resume(double time_s, double value) {
+    if (!series_) return;
+    series_->resume(std::nextafter(time_s, std::numeric_limits<double>::infinity()));
+    schedule_.skip_to(value);
+  }
+  /// Whether a frame is due at measure `value` (FrameSchedule::due), or at the end.
+  bool due(double value) { return series_ && schedule_.due(value); }
+  bool at_end() const { return series_ && schedule_.at_end(); }
+  /// Frame of `sim` at its time, unless this instant has its frame already.
+  template <class Sim>
+  void write(const Sim& sim, std::span<const std::int32_t> fiber_of_particle, std::span<const VtkDisc> surfaces) {
+    if (series_->frames() > 0 && !(sim.time() > series_->frame_times().back())) return;
+    series_->write_frame(sim, sim.time(), fiber_of_particle, surfaces);
+  }
+
+ private:
+  FrameSchedule schedule_;
+  std::optional<VtkSeries> series_;
+};
 
 }  // namespace sfrcdem::io

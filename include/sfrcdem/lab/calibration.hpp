@@ -26,6 +26,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -50,7 +51,17 @@ struct MacroProperties {
 struct MicroScaling {
   double modulus_factor = 1.0;   ///< multiplies E*, Ē* (and kn, ks, k̄n, k̄s where given directly) [-]
   double strength_factor = 1.0;  ///< multiplies σ̄c and c̄ [-]
-  double stiffness_ratio = 1.5;  ///< κ = kn/ks = k̄n/k̄s set on the chosen groups [-]
+  double stiffness_ratio = 1.5;  ///< κ = kn/ks = k̄n/k̄s set on the chosen groups [-]; 0: κ left as it is
+
+  static constexpr auto fields() {
+    using detail::Bound;
+    using detail::field;
+    using P = MicroScaling;
+    return std::tuple{field("modulus_factor", &P::modulus_factor, Bound::positive, "-"),
+                      field("strength_factor", &P::strength_factor, Bound::positive, "-"),
+                      field("stiffness_ratio", &P::stiffness_ratio, Bound::non_negative, "-")};
+  }
+  void validate(const std::string& c = "scaling.") const { detail::check_fields(*this, c); }
 };
 
 struct CalibrationTargets {
@@ -64,6 +75,20 @@ struct CalibrationTargets {
   double stiffness_ratio_min = 1.0;  ///< κ search range [-]
   double stiffness_ratio_max = 10.0;
 
+  static constexpr auto fields() {
+    using detail::Bound;
+    using detail::field;
+    using P = CalibrationTargets;
+    return std::tuple{field("youngs_modulus", &P::youngs_modulus, Bound::any, "Pa"),
+                      field("ucs", &P::ucs, Bound::any, "Pa"),
+                      field("poisson_ratio", &P::poisson_ratio, Bound::any, "-"),
+                      field("modulus_tolerance", &P::modulus_tolerance, Bound::any, "-"),
+                      field("ucs_tolerance", &P::ucs_tolerance, Bound::any, "-"),
+                      field("poisson_tolerance", &P::poisson_tolerance, Bound::any, "-"),
+                      field("max_iterations", &P::max_iterations, Bound::any, "-"),
+                      field("stiffness_ratio_min", &P::stiffness_ratio_min, Bound::any, "-"),
+                      field("stiffness_ratio_max", &P::stiffness_ratio_max, Bound::any, "-")};
+  }
   bool fits_modulus() const { return youngs_modulus > 0; }
   bool fits_ucs() const { return ucs > 0; }
   bool fits_poisson() const { return poisson_ratio >= 0; }
@@ -213,6 +238,11 @@ struct GroupScaling {
   std::vector<std::string> strength_groups = {"matrix-matrix"};
   std::vector<std::string> stiffness_ratio_groups = {"matrix-matrix"};
   bool set_stiffness_ratio = true;  ///< false: κ is left as the table has it
+
+  /// The JSON form's one scalar (the group lists are read beside it: io/calibration_json.hpp).
+  static constexpr auto fields() {
+    return std::tuple{detail::field("fit_stiffness_ratio", &GroupScaling::set_stiffness_ratio, detail::Bound::any, "-")};
+  }
 };
 
 namespace calibration_detail {
