@@ -9,9 +9,12 @@
 #include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/lab/calibration.hpp"
 #include "support/approx.hpp"
+#include "support/group_params.hpp"
 
 using namespace sfrcdem;
 using sfrcdem::testing::approx;
+using sfrcdem::testing::bonded_lpb;
+using sfrcdem::testing::unbonded_lpb;
 
 namespace {
 // A bonded-particle-like model: E linear in the moduli and falling with κ, UCS linear in the
@@ -27,16 +30,6 @@ struct Synthetic {
             .ucs = 320e6 * s.strength_factor * (1.0 + 0.03 * k)};
   }
 };
-const contact::LinearParallelBondParams& bonded(const specimen::SpecimenGroups& t, const std::string& group) {
-  for (const core::GroupEntry& g : t.groups())
-    if (g.name == group) return t.params<1>()[g.bonded.params];
-  throw std::runtime_error("no group " + group);
-}
-const contact::LinearParallelBondParams& unbonded_lpb(const specimen::SpecimenGroups& t, const std::string& group) {
-  for (const core::GroupEntry& g : t.groups())
-    if (g.name == group) return t.params<1>()[g.unbonded.params];
-  throw std::runtime_error("no group " + group);
-}
 }  // namespace
 
 
@@ -134,8 +127,8 @@ TEST_CASE("calibration: scale_groups changes the chosen groups only") {
     CHECK(t.groups()[g].unbonded.law == base.groups()[g].unbonded.law);
     CHECK(t.groups()[g].bonded.law == base.groups()[g].bonded.law);
   }
-  const auto& mm = bonded(t, "matrix-matrix");
-  const auto& mm0 = bonded(base, "matrix-matrix");
+  const auto& mm = bonded_lpb(t, "matrix-matrix");
+  const auto& mm0 = bonded_lpb(base, "matrix-matrix");
   CHECK(mm.effective_modulus == approx(2.0 * mm0.effective_modulus).epsilon(1e-15));
   CHECK(mm.bond_effective_modulus == approx(2.0 * mm0.bond_effective_modulus).epsilon(1e-15));
   CHECK(mm.bond_tensile_strength == mm0.bond_tensile_strength);  // strengths of the ITZ only
@@ -143,8 +136,8 @@ TEST_CASE("calibration: scale_groups changes the chosen groups only") {
   CHECK(mm.stiffness_ratio == 2.5);
   CHECK(mm.bond_stiffness_ratio == 2.5);
   CHECK(unbonded_lpb(t, "matrix-matrix").effective_modulus == approx(2.0 * 10e9).epsilon(1e-15));
-  const auto& itz = bonded(t, "matrix-aggregate");
-  const auto& itz0 = bonded(base, "matrix-aggregate");
+  const auto& itz = bonded_lpb(t, "matrix-aggregate");
+  const auto& itz0 = bonded_lpb(base, "matrix-aggregate");
   CHECK(itz.effective_modulus == approx(2.0 * itz0.effective_modulus).epsilon(1e-15));
   CHECK(itz.bond_tensile_strength == approx(0.1 * itz0.bond_tensile_strength).epsilon(1e-15));
   CHECK(itz.bond_cohesion == approx(0.1 * itz0.bond_cohesion).epsilon(1e-15));
@@ -153,8 +146,8 @@ TEST_CASE("calibration: scale_groups changes the chosen groups only") {
   CHECK(itz.friction == itz0.friction);
   CHECK(itz.bond_friction_angle == itz0.bond_friction_angle);
   // The fibre groups are untouched.
-  const auto& link = bonded(t, "fiber-fiber");
-  CHECK(link.bond_effective_modulus == bonded(base, "fiber-fiber").bond_effective_modulus);
+  const auto& link = bonded_lpb(t, "fiber-fiber");
+  CHECK(link.bond_effective_modulus == bonded_lpb(base, "fiber-fiber").bond_effective_modulus);
   for (std::size_t k = 0; k < t.params<2>().size(); ++k) {
     CHECK(t.params<2>()[k].effective_modulus == base.params<2>()[k].effective_modulus);
     CHECK(t.params<2>()[k].bond_tensile_strength == base.params<2>()[k].bond_tensile_strength);
@@ -168,11 +161,11 @@ TEST_CASE("calibration: single-purpose helpers and unknown group names") {
   const auto m = lab::scale_group_moduli(base, {"fiber-matrix"}, 3.0);
   CHECK(m.params<2>()[0].effective_modulus == approx(3.0 * base.params<2>()[0].effective_modulus).epsilon(1e-15));
   const auto s = lab::scale_group_strengths(base, {"matrix-matrix"}, 0.5);
-  CHECK(bonded(s, "matrix-matrix").bond_tensile_strength == approx(125e6).epsilon(1e-15));
-  CHECK(bonded(s, "matrix-matrix").bond_cohesion == approx(175e6).epsilon(1e-15));
+  CHECK(bonded_lpb(s, "matrix-matrix").bond_tensile_strength == approx(125e6).epsilon(1e-15));
+  CHECK(bonded_lpb(s, "matrix-matrix").bond_cohesion == approx(175e6).epsilon(1e-15));
   const auto k = lab::set_group_stiffness_ratio(base, {"matrix-matrix"}, 3.0);
-  CHECK(bonded(k, "matrix-matrix").stiffness_ratio == 3.0);
-  CHECK(bonded(k, "matrix-matrix").bond_stiffness_ratio == 3.0);
+  CHECK(bonded_lpb(k, "matrix-matrix").stiffness_ratio == 3.0);
+  CHECK(bonded_lpb(k, "matrix-matrix").bond_stiffness_ratio == 3.0);
   try {
     lab::GroupScaling sel;
     sel.strength_groups = {"matrix-matirx"};

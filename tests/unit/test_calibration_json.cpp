@@ -13,18 +13,11 @@
 #include "sfrcdem/io/config_file.hpp"
 #include "sfrcdem/io/group_table_json.hpp"
 #include "support/errors.hpp"
+#include "support/group_params.hpp"
 
 using namespace sfrcdem;
 using namespace sfrcdem::testing;
 using io::Json;
-
-namespace {
-const contact::LinearParallelBondParams& bonded(const specimen::SpecimenGroups& t, const std::string& group) {
-  for (const core::GroupEntry& g : t.groups())
-    if (g.name == group) return t.params<1>()[g.bonded.params];
-  throw std::runtime_error("no group " + group);
-}
-}  // namespace
 
 TEST_CASE("calibration JSON: config.scaling is lab::scale_groups of the same selection and factors") {
   const specimen::SpecimenGroups base = io::study_group_table();
@@ -37,8 +30,8 @@ TEST_CASE("calibration JSON: config.scaling is lab::scale_groups of the same sel
   sel.stiffness_ratio_groups = {"matrix-matrix"};
   const specimen::SpecimenGroups expected = lab::scale_groups(base, sel, {2.0, 0.25, 3.0});
   CHECK(io::group_table_to_json(t) == io::group_table_to_json(expected));
-  CHECK(bonded(t, "matrix-matrix").bond_effective_modulus == 2.0 * bonded(base, "matrix-matrix").bond_effective_modulus);
-  CHECK(bonded(t, "matrix-aggregate").bond_tensile_strength == 0.25 * bonded(base, "matrix-aggregate").bond_tensile_strength);
+  CHECK(bonded_lpb(t, "matrix-matrix").bond_effective_modulus == 2.0 * bonded_lpb(base, "matrix-matrix").bond_effective_modulus);
+  CHECK(bonded_lpb(t, "matrix-aggregate").bond_tensile_strength == 0.25 * bonded_lpb(base, "matrix-aggregate").bond_tensile_strength);
 
   // No keys: nothing scaled, κ left as the table has it (stiffness_ratio 0).
   CHECK(io::group_table_to_json(io::scaled_groups_from_json(base, Json::object(), "config.scaling")) ==
