@@ -48,7 +48,7 @@ int run(const examples::Options& opt) {
   io::require_keys(config, "config", {"seed", "ball_count", "radius_min_m", "radius_max_m", "density_kg_m3",
                                       "cylinder_radius_m", "local_damping", "time_step_safety", "duration_s",
                                       "history_interval_steps", "contact"});
-  const auto seed = config.at("seed").get<std::uint64_t>();
+  const auto seed = io::read_integer<std::uint64_t>(io::required_member(config, "config", "seed"), "config.seed");
   const double n_balls = io::number(config, "config", "ball_count");
   const double r_min = io::number(config, "config", "radius_min_m");
   const double r_max = io::number(config, "config", "radius_max_m");

@@ -101,6 +101,12 @@ if(SFRCDEM_BUILD_EXAMPLES)
   add_test(NAME examples/shpb/resume_without_checkpoint_is_named
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=--resume;--out;${example_work}/shpb_none;--quiet"
             -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=no checkpoint" -P ${run_example})
+  # settle's seed is read as an integer with its path named (not a JSON library type error).
+  file(WRITE ${example_work}/settle_bad_seed.json "{\"seed\": \"one\"}")
+  add_test(NAME examples/settle/bad_seed_is_named
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:settle> "-DARGS=${example_work}/settle_bad_seed.json;--quiet"
+            -DWORK_DIR=${example_work} -DEXPECT_RC=1 "-DEXPECT_STDERR=config.seed" -P ${run_example})
+  set_tests_properties(examples/settle/bad_seed_is_named PROPERTIES LABELS examples)
   file(WRITE ${example_work}/specimen_bad_key.json "{\"matrix\": {\"porsity\": 0.45}}")
   add_test(NAME examples/build_specimen/unknown_key_is_named
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:build_specimen> "-DARGS=${example_work}/specimen_bad_key.json;--quiet"
