@@ -8,7 +8,7 @@
 #include "sfrcdem/contact/linear.hpp"
 #include "sfrcdem/contact/linear_parallel_bond.hpp"
 #include "sfrcdem/contact/soft_bond.hpp"
-#include "sfrcdem/core/law_set.hpp"
+#include "sfrcdem/law_set.hpp"
 
 namespace sfrcdem {
 

@@ -25,7 +25,7 @@
 #include "sfrcdem/core/contact_list.hpp"
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/group_table.hpp"
-#include "sfrcdem/core/law_set.hpp"
+#include "sfrcdem/law_set.hpp"
 #include "sfrcdem/core/parallel.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/neighbor/verlet_list.hpp"

@@ -35,7 +35,7 @@
 
 #include <unistd.h>
 
-#include <sfrcdem/boundary/bar_interface.hpp>
+#include <sfrcdem/shpb/bar_interface.hpp>
 #include <sfrcdem/boundary/wall.hpp>
 #include <sfrcdem/core/error.hpp>
 #include <sfrcdem/io/checkpoint.hpp>

@@ -1,4 +1,4 @@
-// Bar–DEM coupling through boundary::BarInterface (docs/shpb.md §6, §8; docs/targets.md §3.7):
+// Bar–DEM coupling through shpb::BarInterface (docs/shpb.md §6, §8; docs/targets.md §3.7):
 // momentum and energy cross the platen without loss, and small DEM systems between platens
 // reproduce their analytic bar-end responses.
 #include <doctest/doctest.h>
@@ -9,7 +9,7 @@
 #include <numbers>
 #include <vector>
 
-#include <sfrcdem/boundary/bar_interface.hpp>
+#include <sfrcdem/shpb/bar_interface.hpp>
 #include <sfrcdem/engine.hpp>
 #include <sfrcdem/shpb/split_hopkinson_bar.hpp>
 
@@ -22,7 +22,7 @@ using namespace sfrcdem::shpb;
 using sfrcdem::testing::approx;
 using sfrcdem::testing::ball;
 using sfrcdem::testing::linear_table;
-using Platen = boundary::BarInterface<contact::Linear>;
+using Platen = shpb::BarInterface<contact::Linear>;
 using PairSim = Simulation<ContactLaws<contact::Linear>, integrator::VelocityVerlet, Platen, Platen>;
 using OneSim = Simulation<ContactLaws<contact::Linear>, integrator::VelocityVerlet, Platen>;
 

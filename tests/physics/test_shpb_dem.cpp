@@ -20,7 +20,7 @@
 using namespace sfrcdem;
 using namespace sfrcdem::shpb;
 using sfrcdem::testing::approx;
-using Platen = boundary::BarInterface<contact::Linear>;
+using Platen = shpb::BarInterface<contact::Linear>;
 using Laws = ContactLaws<contact::Linear, contact::LinearParallelBond>;
 using Sim = Simulation<Laws, integrator::VelocityVerlet, Platen, Platen>;
 

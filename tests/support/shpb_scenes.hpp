@@ -11,7 +11,7 @@
 
 namespace sfrcdem::testing {
 
-using ShpbPlaten = boundary::BarInterface<contact::Linear>;
+using ShpbPlaten = shpb::BarInterface<contact::Linear>;
 using BondedShpbSim = Simulation<ContactLaws<contact::Linear, contact::LinearParallelBond>, integrator::VelocityVerlet,
                                  ShpbPlaten, ShpbPlaten>;
 

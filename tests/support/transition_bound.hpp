@@ -118,7 +118,7 @@ class EngineOnsetCount {
     }
   }
 
-  /// A platen (boundary::BarInterface): its plane, moving along its axis.
+  /// A platen (shpb::BarInterface): its plane, moving along its axis.
   template <class Platen>
   void platen(const Platen& pl, const core::ParticleStore& p) {
     wall(pl.name(), pl.plane(), pl.params(), pl.axial_velocity() * pl.axis(), p);

@@ -6,7 +6,7 @@
 // the work it has done on the particles, W += −½(F^n + F^{n+1})·Δx_wall (trapezoidal, like the
 // integrators' own work identity, docs/energy.md).
 //
-// Contacts (wall_contacts.hpp, shared with bar_interface.hpp): candidates are the balls within
+// Contacts (wall_contacts.hpp, shared with shpb/bar_interface.hpp): candidates are the balls within
 // skin of the wall, refreshed when the simulation rebuilds its neighbour list or the wall has
 // moved more than half the skin since; each candidate keeps its law state, so shear history
 // persists while the ball stays near.

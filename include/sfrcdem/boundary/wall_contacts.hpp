@@ -1,6 +1,6 @@
 #pragma once
 // The contacts of a rigid wall with balls through a contact law: the part boundary::Wall and
-// boundary::BarInterface (the SHPB platen) share. The wall owns its shape, parameters, motion
+// shpb::BarInterface (the SHPB platen) share. The wall owns its shape, parameters, motion
 // and reports; this keeps its candidate balls, their law states and the one loop that loads
 // them, reading and writing the particle store's columns directly.
 //

@@ -6,17 +6,18 @@
 #include <cstdint>
 #include <vector>
 
-#include "sfrcdem/concepts.hpp"
-#include "sfrcdem/neighbor/verlet_list.hpp"
+#include "sfrcdem/core/neighbor_slot.hpp"
 
 namespace sfrcdem::core {
 
-template <ContactLaw Law>
+/// `Law` is a ContactLaw (concepts.hpp); the engine that composes the lists checks it, so core
+/// stays below the contact laws.
+template <class Law>
 struct ContactList {
   std::vector<std::uint32_t> i, j;       ///< pieces 1 and 2 (i < j)
   std::vector<std::uint32_t> group;      ///< contact group (energy tallies)
   std::vector<std::uint32_t> params;     ///< index into the law's parameter array
-  std::vector<std::uint32_t> pair;       ///< neighbour-list slot, or neighbor::kNoSlot
+  std::vector<std::uint32_t> pair;       ///< neighbour-list slot, or kNoSlot
   std::vector<typename Law::State> state;
 
   std::size_t size() const { return i.size(); }

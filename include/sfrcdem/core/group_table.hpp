@@ -11,7 +11,6 @@
 #include <utility>
 #include <vector>
 
-#include "sfrcdem/concepts.hpp"
 #include "sfrcdem/core/error.hpp"
 
 namespace sfrcdem::core {
@@ -39,7 +38,9 @@ struct GroupEntry {
   LawChoice unbonded, bonded;
 };
 
-template <ContactLaw... Laws>
+/// `Laws` are ContactLaws (concepts.hpp), checked where a law set is named (ContactLaws,
+/// Simulation), so core stays below the contact laws.
+template <class... Laws>
 class GroupTable {
  public:
   static constexpr std::size_t law_count = sizeof...(Laws);

@@ -15,12 +15,13 @@
 #include <vector>
 
 #include "sfrcdem/core/error.hpp"
+#include "sfrcdem/core/neighbor_slot.hpp"
 #include "sfrcdem/core/parallel.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 
 namespace sfrcdem::neighbor {
 
-inline constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
+using core::kNoSlot;
 
 class VerletList {
  public:

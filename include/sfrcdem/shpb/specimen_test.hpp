@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "sfrcdem/boundary/bar_interface.hpp"
+#include "sfrcdem/shpb/bar_interface.hpp"
 #include "sfrcdem/contact/linear.hpp"
 #include "sfrcdem/integrator/velocity_verlet.hpp"
 #include "sfrcdem/io/atomic_file.hpp"
@@ -22,7 +22,7 @@
 
 namespace sfrcdem::shpb {
 
-using SpecimenPlaten = boundary::BarInterface<contact::Linear>;
+using SpecimenPlaten = shpb::BarInterface<contact::Linear>;
 using SpecimenTestSimulation = specimen::SpecimenSimulation<integrator::VelocityVerlet, SpecimenPlaten, SpecimenPlaten>;
 using SpecimenTest = SplitHopkinsonBar<SpecimenTestSimulation>;
 

@@ -2,7 +2,7 @@
 // The split Hopkinson pressure bar around a DEM specimen (docs/architecture.md §1, docs/targets.md §3,
 // docs/study.md §6; docs/shpb.md §8): incident bar with its source (prescribed pulse, flat or
 // shaped elastic striker, rigid striker), transmitted bar with a quiet (or free) far end, and
-// two boundary::BarInterface platens, boundaries of the specimen Simulation, that carry the
+// two shpb::BarInterface platens, boundaries of the specimen Simulation, that carry the
 // contact force to the bar ends and ride on them.
 //
 // Time stepping: ONE common step Δt for bars and particles, bars first (bar_interface.hpp):
@@ -56,7 +56,7 @@
 #include <variant>
 #include <vector>
 
-#include "sfrcdem/boundary/bar_interface.hpp"
+#include "sfrcdem/shpb/bar_interface.hpp"
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/core/stop_request.hpp"
 #include "sfrcdem/core/vec.hpp"
@@ -81,7 +81,7 @@ namespace shpb_detail {
 template <class T>
 struct is_bar_interface : std::false_type {};
 template <class L>
-struct is_bar_interface<boundary::BarInterface<L>> : std::true_type {};
+struct is_bar_interface<shpb::BarInterface<L>> : std::true_type {};
 
 /// Smallest cell Δx [m] for which Δt is within Gershgorin's bound with stiffness k on an end
 /// node (header comment).
@@ -119,7 +119,7 @@ inline double pulse_start(const StrainPulse& p) {
 }  // namespace shpb_detail
 
 /// Incident bar + source + transmitted bar around the specimen `Sim`, whose boundaries
-/// IncidentPlaten and TransmittedPlaten are boundary::BarInterface platens (unattached: the
+/// IncidentPlaten and TransmittedPlaten are shpb::BarInterface platens (unattached: the
 /// constructor places and attaches them).
 template <class Sim, std::size_t IncidentPlaten = 0, std::size_t TransmittedPlaten = 1>
 class SplitHopkinsonBar {
@@ -129,7 +129,7 @@ class SplitHopkinsonBar {
     using PI = std::remove_cvref_t<decltype(sim_.template boundary<IncidentPlaten>())>;
     using PT = std::remove_cvref_t<decltype(sim_.template boundary<TransmittedPlaten>())>;
     static_assert(shpb_detail::is_bar_interface<PI>::value && shpb_detail::is_bar_interface<PT>::value,
-                  "the platen boundaries of a SplitHopkinsonBar specimen must be boundary::BarInterface");
+                  "the platen boundaries of a SplitHopkinsonBar specimen must be shpb::BarInterface");
     static_assert(IncidentPlaten != TransmittedPlaten, "the two platens must be different boundaries");
     params_.validate("shpb.");
     axis_ = params_.axis.normalized();

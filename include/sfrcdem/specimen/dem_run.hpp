@@ -17,7 +17,7 @@
 #include "sfrcdem/boundary/wall_shapes.hpp"
 #include "sfrcdem/contact/linear.hpp"
 #include "sfrcdem/core/group_table.hpp"
-#include "sfrcdem/core/law_set.hpp"
+#include "sfrcdem/law_set.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/core/vec.hpp"
 #include "sfrcdem/integrator/central_difference.hpp"

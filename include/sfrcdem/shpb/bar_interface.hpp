@@ -54,7 +54,7 @@
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/shpb/bar.hpp"
 
-namespace sfrcdem::boundary {
+namespace sfrcdem::shpb {
 
 template <ContactLaw Law>
 class BarInterface {
@@ -74,7 +74,7 @@ class BarInterface {
   /// zero; `axis` is the bar's +x direction in particle coordinates. `mode`: sampled when the
   /// bar takes one step per DEM step, held when it sub-cycles (docs/shpb.md §2.3).
   void attach(shpb::Bar& bar, shpb::End end, const Vec3& face_point, const Vec3& axis,
-              shpb::ForceMode mode = shpb::ForceMode::sampled) {
+              ForceMode mode = ForceMode::sampled) {
     for (int k = 0; k < 3; ++k) {
       require_finite(name_ + ".face_point", face_point[k]);
       require_finite(name_ + ".axis", axis[k]);
@@ -109,7 +109,7 @@ class BarInterface {
   bool attached() const { return attached_; }
   const std::string& name() const { return name_; }
   const Params& params() const { return params_; }
-  const Plane& plane() const { return plane_; }
+  const boundary::Plane& plane() const { return plane_; }
   const Vec3& axis() const { return axis_; }
   shpb::End end() const { return end_; }
 
@@ -257,10 +257,10 @@ class BarInterface {
   std::string name_;
   shpb::Bar* bar_ = nullptr;
   shpb::End end_ = shpb::End::right;
-  shpb::ForceMode mode_ = shpb::ForceMode::sampled;
+  ForceMode mode_ = ForceMode::sampled;
   Vec3 axis_ = Vec3::UnitX();
   Vec3 face_point_ = Vec3::Zero();
-  Plane plane_;
+  boundary::Plane plane_;
   bool attached_ = false, configured_ = false, priming_ = false, checkpoint_allowed_ = false;
   double offset_ = 0.0;      // u_end the platen is at [m]
   double velocity_ = 0.0;    // along axis [m/s]
@@ -271,7 +271,7 @@ class BarInterface {
   double work_ = 0.0;
   double increment_scale_ = 1.0;
   contact::EnergyTally tally_;
-  WallContacts<Law> contacts_;
+  boundary::WallContacts<Law> contacts_;
 };
 
-}  // namespace sfrcdem::boundary
+}  // namespace sfrcdem::shpb
