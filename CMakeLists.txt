@@ -20,7 +20,7 @@ target_compile_features(sfrcdem INTERFACE cxx_std_20)
 # compiled into a generated header so the header-only library needs no file at run time.
 set(SFRCDEM_GENERATED_INCLUDE ${CMAKE_CURRENT_BINARY_DIR}/generated/include)
 foreach(table study_groups calibrated_groups shpb_default_config compression_default_config calibrate_default_config
-              calibrate_chain_default_config)
+              calibrate_chain_default_config settle_default_config)
   file(READ ${CMAKE_CURRENT_SOURCE_DIR}/data/${table}.json SFRCDEM_TABLE_JSON)
   set(SFRCDEM_TABLE_NAME ${table})
   configure_file(cmake/data_table.hpp.in ${SFRCDEM_GENERATED_INCLUDE}/sfrcdem/data/${table}.hpp @ONLY)

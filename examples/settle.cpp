@@ -5,6 +5,7 @@
 //
 //   settle [config.json] [--out DIR] [--threads N] [--quiet] [--print-default-config]
 // Writes DIR/results.json, DIR/energy.csv (ledger history) and DIR/particles.csv (final state).
+// Default: data/settle_default_config.json (1,500 balls of 0.45–0.72 mm in a Ø37 mm cylinder).
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -12,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include <sfrcdem/data/settle_default_config.hpp>
 #include <sfrcdem/io/atomic_file.hpp>
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/sfrcdem.hpp>
@@ -23,28 +25,8 @@ using io::Json;
 
 namespace {
 
-const char* kDefaultConfig = R"({
-  "seed": 1,
-  "ball_count": 1500,
-  "radius_min_m": 0.00045,
-  "radius_max_m": 0.00072,
-  "density_kg_m3": 3000.0,
-  "cylinder_radius_m": 0.0185,
-  "local_damping": 0.7,
-  "time_step_safety": 0.5,
-  "duration_s": 0.25,
-  "history_interval_steps": 200,
-  "contact": {
-    "effective_modulus": 1.0e8,
-    "stiffness_ratio": 1.5,
-    "friction": 0.5,
-    "normal_damping_ratio": 0.2,
-    "shear_damping_ratio": 0.2
-  }
-})";
-
 int run(const examples::Options& opt) {
-  const Json config = examples::read_config(kDefaultConfig, opt.config_path);
+  const Json config = io::read_config(data::settle_default_config_json, opt.config_path);
   io::require_keys(config, "config", {"seed", "ball_count", "radius_min_m", "radius_max_m", "density_kg_m3",
                                       "cylinder_radius_m", "local_damping", "time_step_safety", "duration_s",
                                       "history_interval_steps", "contact"});
@@ -171,5 +153,5 @@ int run(const examples::Options& opt) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return examples::run_example("settle", kDefaultConfig, "out/settle", argc, argv, run);
+  return examples::run_example("settle", data::settle_default_config_json, "out/settle", argc, argv, run);
 }
