@@ -25,7 +25,6 @@
 // quasi-static compression test of the same mix and groups (lab/static_strength.hpp), never a
 // number nobody measured (docs/shpb.md §8.4).
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
