@@ -56,7 +56,7 @@ int run(const examples::Options& opt) {
   lab::UniaxialCompressionParams defaults;
   defaults.progress = false;
   const lab::UniaxialCompressionParams test =
-      lab::uniaxial_params_from_json(io::required_object(config, "config", "test"), "config.test", defaults);
+      io::uniaxial_params_from_json(io::required_object(config, "config", "test"), "config.test", defaults);
 
   // The specimen, built or loaded.
   const specimen::SpecimenSource source = specimen::specimen_from_config(config, !opt.quiet);
@@ -91,10 +91,7 @@ int run(const examples::Options& opt) {
                        {"poisson_ratio", result.measured.poisson_ratio},
                        {"ucs_pa", result.measured.ucs}};
   results["runs"] = runs;
-  results["specimen"] = {{"source", source.built ? "built" : "loaded"},
-                         {"particles", s.particles.size()},
-                         {"matrix_porosity", s.report.matrix_porosity.achieved},
-                         {"locked_in_mean_stress_pa", s.report.mean_stress}};
+  results["specimen"] = specimen::summary_json(source);
   results["threads_requested"] = opt.threads;
   results["threads_used"] = core::threads_used(opt.threads);
   results["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

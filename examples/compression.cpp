@@ -61,7 +61,7 @@ int run(const examples::Options& opt) {
   lab::UniaxialCompressionParams defaults;
   defaults.progress = !opt.quiet;
   const lab::UniaxialCompressionParams test =
-      lab::uniaxial_params_from_json(io::required_object(config, "config", "test"), "config.test", defaults);
+      io::uniaxial_params_from_json(io::required_object(config, "config", "test"), "config.test", defaults);
 
   // 1. The specimen: built or loaded; a resumed run takes the one its first run saved.
   const std::filesystem::path out(opt.out_dir), checkpoint = out / "checkpoint.bin";
@@ -113,14 +113,7 @@ int run(const examples::Options& opt) {
   Json results = lab::to_json(r, false);
   results["sfrcdem_version"] = version_string;
   results["config"] = config;
-  results["specimen"] = {{"source", source.built ? "built" : "loaded"},
-                         {"particles", s.particles.size()},
-                         {"aggregates", s.aggregates.size()},
-                         {"fibers", s.fibers.size()},
-                         {"aggregate_volume_fraction", s.report.aggregate_volume_fraction.achieved},
-                         {"fiber_volume_fraction", s.report.fiber_volume_fraction.achieved},
-                         {"matrix_porosity", s.report.matrix_porosity.achieved},
-                         {"locked_in_mean_stress_pa", s.report.mean_stress}};
+  results["specimen"] = specimen::summary_json(source);
   results["specimen_end"] = lab::write_specimen_outputs(t.simulation(), r.history, out);
   results["resumed"] = opt.resume;
   results["threads_requested"] = opt.threads;

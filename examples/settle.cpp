@@ -15,6 +15,7 @@
 
 #include <sfrcdem/data/settle_default_config.hpp>
 #include <sfrcdem/io/atomic_file.hpp>
+#include <sfrcdem/io/energy_report_json.hpp>
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 
@@ -128,10 +129,7 @@ int run(const examples::Options& opt) {
       {"floor_force_n", -sim.template boundary<Floor>().force().z()},
       {"weight_n", weight},
       {"coordination_number", 2.0 * static_cast<double>(sim.contact_count()) / static_cast<double>(p.size())},
-      {"energy_j",
-       {{"kinetic", e.kinetic}, {"strain", e.strain}, {"slip", e.slip}, {"dashpot", e.dashpot},
-        {"local_damping", e.local_damping}, {"body_work", e.body_work}, {"boundary_work", e.boundary_work},
-        {"transition", e.transition}, {"residual", e.residual()}}},
+      {"energy_j", io::energy_report_json(e)},
   };
   std::ostringstream particles;
   particles << "x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s\n";

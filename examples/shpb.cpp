@@ -34,9 +34,10 @@
 #include <sfrcdem/io/shpb_config_json.hpp>
 #include <sfrcdem/io/vtk_series.hpp>
 #include <sfrcdem/lab/specimen_outputs.hpp>
-#include <sfrcdem/lab/static_strength.hpp>
+#include <sfrcdem/io/static_strength_json.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 #include <sfrcdem/shpb/specimen_test.hpp>
+#include <sfrcdem/shpb/specimen_test_frames.hpp>
 #include <sfrcdem/specimen/specimen_source.hpp>
 
 #include "example_cli.hpp"
@@ -63,7 +64,7 @@ int run(const examples::Options& opt) {
   const specimen::Specimen& s = source.specimen;
   sp.specimen_area = s.spec.domain.section_area();
   const lab::StaticStrength fcs =
-      lab::static_strength_from_json(io::required_object(config, "config", "static_strength"), "config.static_strength",
+      io::static_strength_from_json(io::required_object(config, "config", "static_strength"), "config.static_strength",
                                      s.spec, setup.groups, out / "static_strength.json", !opt.quiet);
   sp.static_strength = fcs.known() ? fcs.value : 0.0;  // 0: no DIF
   sp.validate("config.");
@@ -97,35 +98,18 @@ int run(const examples::Options& opt) {
                    static_cast<unsigned long long>(test.dem_steps()));
   }
   // VTK frames (docs/measurements.md §4) at the platen strains of config.vtk, into DIR/vtk.
-  io::ScheduledFrames frames(config.contains("vtk") ? io::frame_schedule_from_json(config.at("vtk"), "config.vtk")
-                                                    : io::FrameSchedule{},
-                             out / "vtk", "shpb");
-  auto platen_strain = [&] {
-    return (test.incident_platen().axial_displacement() - test.transmitted_platen().axial_displacement()) /
-           test.specimen_length();
-  };
-  if (opt.resume) frames.resume(test.specimen().time(), platen_strain());
-  const observe::SpecimenAxes axes = observe::specimen_axes(s.particles, sp.axis);
-  auto write_frame = [&] {
-    const io::VtkDisc bar_ends[] = {
-        {axes.centre + (test.incident_platen().axial_displacement() - axes.half_length) * axes.axis, axes.axis,
-         axes.radius, "incident_bar_end"},
-        {axes.centre + (test.transmitted_platen().axial_displacement() + axes.half_length) * axes.axis, -axes.axis,
-         axes.radius, "transmitted_bar_end"}};
-    frames.write(test.specimen(), s.fiber, bar_ends);
-  };
+  shpb::SpecimenTestFrames frames(config.contains("vtk") ? io::frame_schedule_from_json(config.at("vtk"), "config.vtk")
+                                                         : io::FrameSchedule{},
+                                  out / "vtk", s, sp.axis);
+  if (opt.resume) frames.resume(test);
   shpb::ShpbRunOptions ro;
   ro.progress = !opt.quiet;
   ro.print_warnings = true;
   ro.checkpoint_path = checkpoint;
   ro.checkpoint_interval_s = opt.checkpoint_interval_s;
   const core::StopOnSignal stop_on_signal;  // SIGINT/SIGTERM: checkpoint at the next step, then exit
-  const shpb::SplitHopkinsonResult r = test.run(
-      [&](const shpb::SpecimenTest&) {
-        if (frames.due(platen_strain())) write_frame();
-      },
-      ro);
-  if (frames.at_end()) write_frame();
+  const shpb::SplitHopkinsonResult r = test.run([&](const shpb::SpecimenTest& t) { frames.observe(t); }, ro);
+  frames.finish(test);
 
   // 4. Outputs: the records, and results.json (the test's, with this run's config and sources).
   shpb::write_records(test, r.waves, out);
@@ -133,22 +117,12 @@ int run(const examples::Options& opt) {
   const double wall_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   results.update({{"sfrcdem_version", version_string},
                   {"config", config},
-                  {"static_strength_pa", fcs.known() ? Json(fcs.value) : Json(nullptr)},
-                  {"static_strength_source", fcs.source},
-                  {"dif_reported", fcs.known()},
-                  {"static_strength_note", fcs.note},
-                  {"static_strength", lab::to_json(fcs)},
                   {"specimen_end", lab::write_specimen_outputs(test.specimen(), test.history(), out)},
                   {"resumed", opt.resume},
                   {"wall_time_s", {{"specimen", source.seconds}, {"shpb", test.wall_seconds()}, {"total", wall_total}}}});
-  results["specimen"].update({{"source", source.built ? "built" : "loaded"},
-                              {"specimen_file", config.at("specimen_file")},
-                              {"particles", s.particles.size()},
-                              {"aggregates", s.aggregates.size()},
-                              {"fibers", s.fibers.size()},
-                              {"aggregate_volume_fraction", s.report.aggregate_volume_fraction.achieved},
-                              {"fiber_volume_fraction", s.report.fiber_volume_fraction.achieved},
-                              {"matrix_porosity", s.report.matrix_porosity.achieved}});
+  results.update(io::static_strength_results_json(fcs));
+  results["specimen"].update(specimen::summary_json(source));
+  results["specimen"]["specimen_file"] = config.at("specimen_file");
   // The DEM steps' wall time by phase (this process's steps); the rest of wall_time_s.shpb is
   // the bars, the records and the checkpoints.
   results["numerics"].update({{"threads_requested", opt.threads},

@@ -61,7 +61,7 @@ if(SFRCDEM_BUILD_EXAMPLES)
   add_test(NAME examples/shpb/small_sfrc_disc_end_to_end
     COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:shpb> "-DARGS=${shpb_small};--out;${example_work}/shpb_built;--quiet"
             -DWORK_DIR=${example_work} -DRESULTS=${example_work}/shpb_built/results.json
-            "-DFILES=${example_work}/shpb_built/gauges.csv;${example_work}/shpb_built/history.csv;${example_work}/shpb_built/specimen.csv;${example_work}/shpb_built/specimen_history.csv;${example_work}/shpb_built/specimen.json;${example_work}/shpb_built/specimen.bin;${example_work}/shpb_built/specimen.vtu"
+            "-DFILES=${example_work}/shpb_built/gauges.csv;${example_work}/shpb_built/history.csv;${example_work}/shpb_built/specimen.csv;${example_work}/shpb_built/specimen_history.csv;${example_work}/shpb_built/specimen.json;${example_work}/shpb_built/specimen.bin;${example_work}/shpb_built/specimen.vtu;${example_work}/shpb_built/vtk/shpb.pvd"
             "-DCHECKS=specimen.aggregates|gt|0;specimen.fibers|gt|0;specimen.source|is|built;peak_stress_pa|gt|1e6;strain_at_peak|gt|0;strain_rate_per_s|gt|50;strain_rate_per_s|lt|400;max_equilibrium_r_before_peak|lt|0.1;dif|gt|1;dif_reported|is|ON;static_strength_source|is|computed;static_strength_pa|gt|20e6;static_strength_pa|lt|60e6;dif_ceb_fip_1990|gt|1;dif_fib_mc2010|gt|1;dif_tedesco_ross_1998|gt|1;specimen.cracks|gt|0;specimen.residual_contact_ratio|lt|1"
             -P ${run_example})
   set_tests_properties(examples/shpb/small_sfrc_disc_end_to_end PROPERTIES LABELS examples FIXTURES_SETUP shpb_built)

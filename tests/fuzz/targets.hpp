@@ -47,7 +47,7 @@
 #include <sfrcdem/io/trial_log.hpp>
 #include <sfrcdem/lab/fiber_tension.hpp>
 #include <sfrcdem/lab/pullout.hpp>
-#include <sfrcdem/lab/static_strength.hpp>
+#include <sfrcdem/io/static_strength_json.hpp>
 #include <sfrcdem/lab/uniaxial_compression.hpp>
 #include <sfrcdem/sfrcdem.hpp>
 #include <sfrcdem/shpb/records.hpp>
@@ -270,12 +270,12 @@ Outcome group_table(std::string_view bytes) {
   });
 }
 
-/// The compression test's parameters (lab::uniaxial_params_from_json, config.test).
+/// The compression test's parameters (io::uniaxial_params_from_json, config.test).
 template <class = void>
 Outcome uniaxial_test(std::string_view bytes) {
   const auto j = parse(bytes);
   if (!j) return Outcome::skipped;
-  return guarded([&] { (void)lab::uniaxial_params_from_json(*j, "config.test"); });
+  return guarded([&] { (void)io::uniaxial_params_from_json(*j, "config.test"); });
 }
 
 /// The fibre direct-tension test's parameters (config.fiber_tension of fiber_tests, calibrate_chain).
@@ -310,7 +310,7 @@ void read_shpb_config(const std::filesystem::path& file) {
   const Json source = strength.value("source", Json()), results = strength.value("results_file", Json());
   const bool computes = source == "compression" && (!results.is_string() || results.get<std::string>().empty());
   if (!computes) {
-    const lab::StaticStrength fcs = lab::static_strength_from_json(strength, "config.static_strength", spec, tc.groups,
+    const lab::StaticStrength fcs = io::static_strength_from_json(strength, "config.static_strength", spec, tc.groups,
                                                                    scratch() / "static_strength.json", false);
     tc.sp.static_strength = fcs.known() ? fcs.value : 0.0;
   }
@@ -435,7 +435,7 @@ Outcome trial_log(std::string_view bytes) {
 }
 
 /// A compression results.json named as the SHPB's static_strength.results_file
-/// (lab::static_strength_from_results), checked against the tiny specimen's mix and the
+/// (io::static_strength_from_results), checked against the tiny specimen's mix and the
 /// calibrated groups.
 template <class = void>
 Outcome static_strength_results(std::string_view bytes) {
@@ -443,7 +443,7 @@ Outcome static_strength_results(std::string_view bytes) {
   static const specimen::SpecimenSpec mix = tiny_specimen<>().spec;
   const std::filesystem::path file = scratch() / "results.json";
   write_bytes(file, bytes);
-  return guarded([&] { (void)lab::static_strength_from_results(file, mix, groups, "config.static_strength.results_file"); });
+  return guarded([&] { (void)io::static_strength_from_results(file, mix, groups, "config.static_strength.results_file"); });
 }
 
 /// A lab SHPB record file (CSV, semicolon or space separated, with or without a header:

@@ -116,7 +116,7 @@ TEST_CASE("config errors name the full JSON path, as the user's file has it") {
   }
   SUBCASE("lab test: config.test...") {
     CHECK(contains(input_error_of([] {
-                     (void)lab::uniaxial_params_from_json(io::Json::parse(R"({"platen_contact": {"friction": -1}})"), "config.test");
+                     (void)io::uniaxial_params_from_json(io::Json::parse(R"({"platen_contact": {"friction": -1}})"), "config.test");
                    }),
                    "config.test.platen_contact.friction must be >= 0"));
     CHECK(contains(input_error_of([] {
@@ -135,6 +135,6 @@ TEST_CASE("config errors name the full JSON path, as the user's file has it") {
     CHECK(contains(shpb_config_error(R"({"source": {"kind": "half_sine", "amplitude": 0.001}})"),
                    "config.source.duration_s is missing"));
     CHECK(contains(shpb_config_error(R"({"static_strength": {"source": "value", "value_pa": 4e7}})"),
-                   "config.static_strength.note must be a string"));
+                   "config.static_strength.note is missing"));
   }
 }

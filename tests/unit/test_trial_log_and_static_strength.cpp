@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "sfrcdem/io/static_strength_json.hpp"
 #include "sfrcdem/io/trial_log.hpp"
-#include "sfrcdem/lab/static_strength.hpp"
 #include "support/approx.hpp"
 #include "support/errors.hpp"
 
@@ -88,24 +88,56 @@ TEST_CASE("the static strength of a DIF: a stated value needs its source, a resu
   };
   const specimen::SpecimenGroups calibrated = io::calibrated_group_table();
   write_results(cyl, "calibrated");
-  const lab::StaticStrength f = lab::static_strength_from_results(dir / "results.json", spec, calibrated, "p");
+  const lab::StaticStrength f = io::static_strength_from_results(dir / "results.json", spec, calibrated, "p");
   CHECK(f.known());
   CHECK(f.value == 42e6);
   CHECK(f.source == "results_file");
   // Another group table, another seed, another matrix: refused.
   write_results(cyl, "study");
-  CHECK(contains(input_error_of([&] { lab::static_strength_from_results(dir / "results.json", spec, calibrated, "p"); }),
+  CHECK(contains(input_error_of([&] { io::static_strength_from_results(dir / "results.json", spec, calibrated, "p"); }),
                  "another contact group table"));
   specimen::SpecimenSpec other = cyl;
   other.seed = 12;
   write_results(other, "calibrated");
-  CHECK(contains(input_error_of([&] { lab::static_strength_from_results(dir / "results.json", spec, calibrated, "p"); }),
+  CHECK(contains(input_error_of([&] { io::static_strength_from_results(dir / "results.json", spec, calibrated, "p"); }),
                  "another mix"));
   other = cyl;
   other.matrix.target_porosity += 0.01;
   write_results(other, "calibrated");
-  CHECK(contains(input_error_of([&] { lab::static_strength_from_results(dir / "results.json", spec, calibrated, "p"); }),
+  CHECK(contains(input_error_of([&] { io::static_strength_from_results(dir / "results.json", spec, calibrated, "p"); }),
                  "another mix"));
-  CHECK(contains(input_error_of([&] { lab::static_strength_from_results(dir / "none.json", spec, calibrated, "p"); }),
+  CHECK(contains(input_error_of([&] { io::static_strength_from_results(dir / "none.json", spec, calibrated, "p"); }),
                  "cannot read"));
+}
+
+TEST_CASE("config.static_strength: every source's keys are read by path, none falls back silently") {
+  specimen::SpecimenSpec spec;
+  spec.domain.diameter = 0.02, spec.domain.height = 0.01;
+  spec.aggregate.volume_fraction = 0.0, spec.fiber.volume_fraction = 0.0;
+  const specimen::SpecimenGroups groups = io::calibrated_group_table();
+  auto read = [&](const char* text) {
+    return io::static_strength_from_json(io::Json::parse(text), "config.static_strength", spec, groups, {}, false);
+  };
+  // The sources that need no test run give their value (or none) and say where it came from.
+  const lab::StaticStrength stated = read(R"({"source": "value", "value_pa": 41e6, "note": "lab cubes"})");
+  CHECK(stated.value == 41e6);
+  CHECK(stated.source == "value");
+  CHECK(stated.note == "lab cubes");
+  CHECK_FALSE(read(R"({"source": "none"})").known());
+  // Each bad key is named by its full path.
+  CHECK(contains(input_error_of([&] { read(R"({})"); }), "config.static_strength.source is missing"));
+  CHECK(contains(input_error_of([&] { read(R"({"source": "guess"})"); }), "config.static_strength.source must be"));
+  CHECK(contains(input_error_of([&] { read(R"({"source": "value", "value_pa": 41e6})"); }),
+                 "config.static_strength.note is missing"));
+  CHECK(contains(input_error_of([&] { read(R"({"source": "value", "value_pa": 41e6, "note": 3})"); }),
+                 "config.static_strength.note must be a string"));
+  CHECK(contains(input_error_of([&] { read(R"({"source": "none", "value_pa": 1})"); }),
+                 "config.static_strength.value_pa is not a known key"));
+  // A results_file that is not a string used to be ignored, and the test computed instead.
+  CHECK(contains(input_error_of([&] { read(R"({"source": "compression", "results_file": 7})"); }),
+                 "config.static_strength.results_file must be a string"));
+  CHECK(contains(input_error_of([&] { read(R"({"source": "compression", "height_ratio": -2})"); }),
+                 "config.static_strength.height_ratio"));
+  CHECK(contains(input_error_of([&] { read(R"({"source": "compression", "test": {"local_damping": 2}})"); }),
+                 "config.static_strength.test.local_damping"));
 }

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <string>
 
+#include "sfrcdem/io/uniaxial_compression_json.hpp"
 #include "sfrcdem/lab/uniaxial_compression.hpp"
 #include "support/approx.hpp"
 
@@ -76,20 +77,20 @@ TEST_CASE("uniaxial params: JSON keys are the field names, unknown keys rejected
 }
 
 TEST_CASE("uniaxial params: uniaxial_params_from_json reads the platen law and the ITZ group") {
-  const auto p = lab::uniaxial_params_from_json(
+  const auto p = io::uniaxial_params_from_json(
       io::Json::parse(R"({"platen_speed": 0.1, "itz_group": "fiber-matrix", "platen_contact": {"friction": 0.3}})"),
       "config.test");
   CHECK(p.itz_group == "fiber-matrix");
   CHECK(p.platen_contact.friction == 0.3);
   CHECK(p.platen_contact.effective_modulus == 100e9);  // merged over the default platen law
   try {
-    (void)lab::uniaxial_params_from_json(io::Json::parse(R"({"platen_contact": {"friction": -1}})"), "config.test");
+    (void)io::uniaxial_params_from_json(io::Json::parse(R"({"platen_contact": {"friction": -1}})"), "config.test");
     FAIL("negative friction accepted");
   } catch (const InputError& e) {
     CHECK(names(e.what(), "config.test.platen_contact.friction"));
   }
   try {
-    (void)lab::uniaxial_params_from_json(io::Json::parse(R"({"itz_group": 3})"), "config.test");
+    (void)io::uniaxial_params_from_json(io::Json::parse(R"({"itz_group": 3})"), "config.test");
     FAIL("numeric group accepted");
   } catch (const InputError& e) {
     CHECK(names(e.what(), "config.test.itz_group"));

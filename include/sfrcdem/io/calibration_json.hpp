@@ -9,6 +9,7 @@
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/io/json_params.hpp"
 #include "sfrcdem/lab/calibration.hpp"
+#include "sfrcdem/io/uniaxial_compression_json.hpp"
 #include "sfrcdem/lab/calibration_chain.hpp"
 
 namespace sfrcdem::io {
@@ -89,7 +90,7 @@ inline lab::CalibrationChainParams calibration_chain_params_from_json(const Json
   p.pullout = params_from_json<lab::PullOutParams>(required_member(config, "config", "pullout"), "config.pullout");
   lab::UniaxialCompressionParams test_defaults;
   test_defaults.progress = progress;
-  p.test = lab::uniaxial_params_from_json(required_object(config, "config", "test"), "config.test", test_defaults);
+  p.test = uniaxial_params_from_json(required_object(config, "config", "test"), "config.test", test_defaults);
   p.progress = progress;
   p.validate();
   return p;

@@ -85,6 +85,7 @@
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/detail/fields.hpp"
 #include "sfrcdem/integrator/central_difference.hpp"
+#include "sfrcdem/io/energy_report_json.hpp"
 #include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/io/json_params.hpp"
 #include "sfrcdem/lab/fiber_tension.hpp"
@@ -567,19 +568,11 @@ inline PullOutResult run_pullout(const PullOutSpecimen& ps, const PullOutParams&
   r.fiber_link_breaks_tension = sim.cracks().count(g_ff, contact::BreakMode::tension);
   r.fiber_link_breaks_shear = sim.cracks().count(g_ff, contact::BreakMode::shear);
   const observe::EnergyReport e = sim.energy();
-  for (const observe::GroupEnergy& g : e.groups)
-    r.energy_by_group[g.name] = {{"strain", g.strain},
-                                 {"slip", g.dissipated.slip},
-                                 {"dashpot", g.dissipated.dashpot},
-                                 {"softening", g.dissipated.softening},
-                                 {"broken", g.dissipated.broken},
-                                 {"transition", g.dissipated.transition}};
-  r.energy = {{"kinetic", e.kinetic},           {"strain", e.strain},
-              {"slip", e.slip},                 {"dashpot", e.dashpot},
-              {"softening", e.softening},       {"broken", e.broken},
-              {"transition", e.transition},     {"local_damping", e.local_damping},
-              {"boundary_work", e.boundary_work},
-              {"grip_work", work},              {"residual", e.residual()}};
+  // The ledger's terms by kind, with the grip's work beside them; by group in its own object.
+  r.energy = io::energy_report_json(e);
+  r.energy_by_group = r.energy.at("by_group");
+  r.energy.erase("by_group");
+  r.energy["grip_work"] = work;
   r.particles = p.size();
   r.matrix_deleted = ps.matrix_deleted, r.matrix_fixed = ps.matrix_fixed;
   r.fiber_balls = ps.fiber_count, r.embedded_balls = ps.embedded_balls;

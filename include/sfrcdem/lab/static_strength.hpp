@@ -8,16 +8,14 @@
 //  - results_file: the `ucs_pa` of a compression results.json (examples/compression) whose mix
 //    and group table are checked to be the same as the SHPB's (else refused);
 //  - value: a number the user gives with a note saying where it comes from (e.g. the lab).
-// There is no default number: without a source the DIF is not reported.
+// There is no default number: without a source the DIF is not reported. The sources are read
+// from a config by io/static_strength_json.hpp.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <string>
 
-#include "sfrcdem/io/atomic_file.hpp"
 #include "sfrcdem/io/group_table_json.hpp"
 #include "sfrcdem/lab/uniaxial_compression.hpp"
 #include "sfrcdem/specimen/builder.hpp"
@@ -80,49 +78,6 @@ inline StaticStrength computed_static_strength(const specimen::SpecimenSpec& spe
   return out;
 }
 
-/// f_cs from a compression results.json; refused unless its mix and groups are those given.
-inline StaticStrength static_strength_from_results(const std::filesystem::path& file, const specimen::SpecimenSpec& spec,
-                                                   const specimen::SpecimenGroups& groups, const std::string& path) {
-  std::ifstream in(file);
-  if (!in) throw InputError(path + ": cannot read " + file.string() + " (run the compression test of the mix first)");
-  io::Json j;
-  try {
-    j = io::Json::parse(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()));
-  } catch (const io::Json::exception& e) {
-    throw InputError(path + ": " + file.string() + " is not JSON (" + e.what() + ")");
-  }
-  if (!j.contains("ucs_pa") || !j.at("ucs_pa").is_number() || !j.contains("config"))
-    throw InputError(path + ": " + file.string() + " is not a compression results.json (no ucs_pa or config)");
-  const io::Json& c = j.at("config");
-  if (!c.contains("specimen") || !c.contains("groups"))
-    throw InputError(path + ": " + file.string() + " does not say which mix it tested (no config.specimen)");
-  // A loaded specimen's mix is the spec its specimen.json carries; a built one's, config.specimen.
-  io::Json tested = c.at("specimen");
-  std::string tested_path = file.string() + ": config.specimen";
-  if (c.contains("specimen_file") && c.at("specimen_file").is_string() && !c.at("specimen_file").get<std::string>().empty()) {
-    const std::filesystem::path sf = c.at("specimen_file").get<std::string>();
-    std::ifstream sin(sf);
-    const io::Json meta = sin ? io::Json::parse(sin, nullptr, false) : io::Json();
-    if (meta.is_discarded() || !meta.is_object() || !meta.contains("spec"))
-      throw InputError(path + ": " + file.string() + " tested the specimen " + sf.string() +
-                       ", which cannot be read to check its mix");
-    tested = meta.at("spec");
-    tested_path = sf.string() + ": spec";
-  }
-  if (mix_of(specimen::spec_from_json(tested, tested_path)) != mix_of(spec))
-    throw InputError(path + ": " + file.string() + " tested another mix (seed, aggregate, fiber or matrix differ)");
-  if (io::group_table_to_json(io::study_or_group_table(c.at("groups"), path + ".groups")) != io::group_table_to_json(groups))
-    throw InputError(path + ": " + file.string() + " used another contact group table");
-  StaticStrength out;
-  out.value = j.at("ucs_pa").get<double>();
-  out.source = "results_file";
-  out.note = "UCS read from " + file.string() + " (compression test of the same mix and groups)";
-  out.details = {{"file", file.string()}, {"ucs_pa", out.value}};
-  if (j.contains("strain_at_peak")) out.details["strain_at_peak"] = j.at("strain_at_peak");
-  if (j.contains("youngs_modulus_pa")) out.details["youngs_modulus_pa"] = j.at("youngs_modulus_pa");
-  return out;
-}
-
 /// A value the user states, with where it comes from.
 inline StaticStrength given_static_strength(double value, const std::string& note, const std::string& path) {
   require_positive(path + ".value_pa", value);
@@ -140,66 +95,6 @@ inline io::Json to_json(const StaticStrength& s) {
           {"source", s.source},
           {"note", s.note},
           {"details", s.details}};
-}
-
-/// config.static_strength of an SHPB run (io/shpb_config_json.hpp) → f_cs for the DIF:
-/// {"source": "compression", "results_file", "height_ratio", "test"} computes it with the
-/// compression test of the same mix (kept in `cache` and reused while the mix, groups and test
-/// are the same: the test is deterministic) or, with a results_file, reads it from that test's
-/// results.json; {"source": "value", "value_pa", "note"} takes a stated value; {"source":
-/// "none"} reports no DIF. Errors name `path` (e.g. "config.static_strength").
-inline StaticStrength static_strength_from_json(const io::Json& j, const std::string& path, const specimen::SpecimenSpec& mix,
-                                                const specimen::SpecimenGroups& groups, const std::filesystem::path& cache,
-                                                bool progress) {
-  if (!j.contains("source") || !j.at("source").is_string())
-    throw InputError(path + ".source must be \"compression\", \"value\" or \"none\"");
-  const std::string source = j.at("source").get<std::string>();
-  if (source == "none") {
-    io::require_keys(j, path, {"source"});
-    return {};
-  }
-  if (source == "value") {
-    io::require_keys(j, path, {"source", "value_pa", "note"});
-    if (!j.contains("note") || !j.at("note").is_string()) throw InputError(path + ".note must be a string");
-    return given_static_strength(io::number(j, path, "value_pa"), j.at("note").get<std::string>(), path);
-  }
-  if (source != "compression")
-    throw InputError(path + ".source must be \"compression\", \"value\" or \"none\", got \"" + source + "\"");
-  io::require_keys(j, path, {"source", "results_file", "height_ratio", "test"});
-  const std::string file = j.contains("results_file") && j.at("results_file").is_string() ? j.at("results_file").get<std::string>() : "";
-  if (!file.empty()) return static_strength_from_results(file, mix, groups, path + ".results_file");
-  double ratio = 2.0;
-  if (j.contains("height_ratio")) {
-    ratio = io::number(j, path, "height_ratio");
-    require_positive(path + ".height_ratio", ratio);
-  }
-  UniaxialCompressionParams defaults;
-  defaults.progress = progress;
-  const UniaxialCompressionParams test =
-      uniaxial_params_from_json(j.contains("test") ? j.at("test") : io::Json::object(), path + ".test", defaults);
-  UniaxialCompressionParams quiet_test = test;
-  quiet_test.progress = false;  // progress lines do not change the result
-  const io::Json key = {{"mix", mix_of(mix)}, {"groups", io::group_table_to_json(groups)}, {"height_ratio", ratio},
-                        {"test", io::params_to_json(quiet_test)}};
-  if (!cache.empty() && std::filesystem::exists(cache)) {
-    std::ifstream in(cache);
-    const io::Json old = io::Json::parse(in, nullptr, false);
-    if (!old.is_discarded() && old.contains("key") && old.at("key") == key) {
-      StaticStrength f;
-      f.value = old.at("value_pa").get<double>(), f.source = "computed";
-      f.note = old.at("note").get<std::string>() + " (reused from " + cache.string() + ")";
-      f.details = old.at("details");
-      return f;
-    }
-  }
-  if (progress) std::fprintf(stderr, "static strength: the compression test of the same mix\n");
-  const StaticStrength f = computed_static_strength(mix, groups, ratio, test, progress);
-  if (!cache.empty()) {
-    io::Json saved = to_json(f);
-    saved["key"] = key;
-    io::write_file_atomically(cache, saved.dump(1) + "\n");
-  }
-  return f;
 }
 
 }  // namespace sfrcdem::lab

@@ -1,6 +1,7 @@
 #pragma once
 // The parameters of the quasi-static compression test (lab/uniaxial_compression.hpp, docs/lab.md
-// §1) with their field table, validation and JSON reader.
+// §1) with their field table and validation; read from JSON by
+// io/uniaxial_compression_json.hpp.
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -8,7 +9,6 @@
 #include "sfrcdem/contact/linear.hpp"
 #include "sfrcdem/core/error.hpp"
 #include "sfrcdem/detail/fields.hpp"
-#include "sfrcdem/io/json_params.hpp"
 
 namespace sfrcdem::lab {
 
@@ -97,27 +97,5 @@ struct UniaxialCompressionParams {
     if (itz_group.empty()) throw InputError(c + "itz_group must name a contact group");
   }
 };
-
-/// UniaxialCompressionParams from JSON: the numeric fields by their names, "platen_contact" (the
-/// linear law's parameters, merged over the defaults') and "itz_group"; unknown keys rejected,
-/// every error naming `path.key`.
-inline UniaxialCompressionParams uniaxial_params_from_json(const io::Json& j, const std::string& path,
-                                                           UniaxialCompressionParams defaults = {}) {
-  if (!j.is_object()) throw InputError(path + " must be a JSON object");
-  io::Json numeric = j;
-  if (numeric.contains("platen_contact")) {
-    defaults.platen_contact = io::params_from_json<contact::LinearParams>(numeric.at("platen_contact"),
-                                                                          path + ".platen_contact", defaults.platen_contact);
-    numeric.erase("platen_contact");
-  }
-  if (numeric.contains("itz_group")) {
-    if (!numeric.at("itz_group").is_string()) throw InputError(path + ".itz_group must be a group name");
-    defaults.itz_group = numeric.at("itz_group").get<std::string>();
-    numeric.erase("itz_group");
-  }
-  UniaxialCompressionParams p = io::params_from_json<UniaxialCompressionParams>(numeric, path, defaults);
-  p.validate(path + ".");
-  return p;
-}
 
 }  // namespace sfrcdem::lab

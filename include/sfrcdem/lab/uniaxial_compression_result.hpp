@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sfrcdem/core/error.hpp"
+#include "sfrcdem/io/energy_report_json.hpp"
 #include "sfrcdem/io/json_params.hpp"
 #include "sfrcdem/lab/lab_common.hpp"
 #include "sfrcdem/observe/energy_ledger.hpp"
@@ -108,19 +109,7 @@ inline io::Json to_json(const UniaxialCompressionResult& r, bool with_curves = t
     }
     return j;
   };
-  Json energy = Json::object();
-  const observe::EnergyReport& e = r.energy;
-  energy["kinetic"] = e.kinetic, energy["strain"] = e.strain, energy["bond_strain"] = e.bond_strain;
-  energy["slip"] = e.slip, energy["dashpot"] = e.dashpot;
-  energy["softening"] = e.softening, energy["broken"] = e.broken, energy["transition"] = e.transition;
-  energy["local_damping"] = e.local_damping, energy["boundary_work"] = e.boundary_work;
-  energy["initial"] = e.initial, energy["residual"] = e.residual();
-  Json groups = Json::object();
-  for (const observe::GroupEnergy& g : e.groups)
-    groups[g.name] = {{"strain", g.strain},       {"slip", g.dissipated.slip},       {"dashpot", g.dissipated.dashpot},
-                      {"softening", g.dissipated.softening}, {"broken", g.dissipated.broken},
-                      {"transition", g.dissipated.transition}};
-  energy["by_group"] = groups;
+  const Json energy = io::energy_report_json(r.energy);
   Json j = {{"youngs_modulus_pa", num(r.youngs_modulus)},
             {"youngs_modulus_definition", "least-squares slope of stress on axial strain, pre-peak samples with stress in "
                                           "[window_low, window_high] x UCS"},

@@ -53,4 +53,18 @@ inline SpecimenSource specimen_from_config(const io::Json& config, bool progress
   return out;
 }
 
+/// The specimen a run tested, as its results.json names it: where it came from, its particle
+/// counts, the fractions its builder reached and the stress locked in when it was built.
+inline io::Json summary_json(const SpecimenSource& source) {
+  const Specimen& s = source.specimen;
+  return {{"source", source.built ? "built" : "loaded"},
+          {"particles", s.particles.size()},
+          {"aggregates", s.aggregates.size()},
+          {"fibers", s.fibers.size()},
+          {"aggregate_volume_fraction", s.report.aggregate_volume_fraction.achieved},
+          {"fiber_volume_fraction", s.report.fiber_volume_fraction.achieved},
+          {"matrix_porosity", s.report.matrix_porosity.achieved},
+          {"locked_in_mean_stress_pa", s.report.mean_stress}};
+}
+
 }  // namespace sfrcdem::specimen
