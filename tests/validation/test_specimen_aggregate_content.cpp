@@ -4,8 +4,10 @@
 // stalls near 0.33 there (docs/specimen.md §5), so these configs place the aggregates at 0.6 ×
 // size and grow them (aggregate.placement_scale), with per-pebble contact margins between the
 // aggregates: 40 % is reached with and without 3 % of 30 mm fibres (before the per-pebble margins
-// the growth among those fibres jammed near 37 %). The SFRC0 config is built whole at 0.40; for
-// the 3 % mix the inclusions are checked at 0.40 (its matrix does not reach equilibrium there).
+// the growth among those fibres jammed near 37 %). The SFRC0 config is built whole at 0.40, the
+// 3 % mix whole at 0.40 with a looser matrix (porosity 0.53: at the common 0.47, and at 0.49 and
+// 0.51, its matrix jams among the fibres and does not reach equilibrium), and its inclusions alone
+// at 0.40 (steps 1-3, the quick check).
 // Checked: aggregate fraction within 0.2 points of the target, fibre fraction within one fibre, porosity
 // within its tolerance, no aggregate polyhedra intersecting, no fibre or matrix ball centre inside
 // an aggregate, equilibrium reached. Several minutes per build: label 'validation'.
@@ -67,10 +69,7 @@ TEST_CASE("study specimen: 40 % aggregate in the 37 mm x 75 mm mould, no fibres 
 
 TEST_CASE("study specimen: 40 % aggregate grown around 3 % of 30 mm fibres (SFRC3 at 0.40, steps 1-3)") {
   // The inclusions of the 3 % mix at 0.40 (templates, fibres first, aggregates placed at 0.6 ×
-  // size and grown, settled). The full build at 0.40 does not finish: the matrix around 40 %
-  // aggregate and 3 % fibres jams far below the common porosity target (32 MPa at the window edge
-  // 0.48 for a target of 0.47; no equilibrium at 0.49 or 0.51; docs/specimen.md §5), so the
-  // configs stay at 0.36 for all four mixes.
+  // size and grown, settled); the whole build is the next case.
   SpecimenSpec spec = study_config("specimen_study_37x75_sfrc3.json");
   REQUIRE(spec.fiber.volume_fraction == 0.03);
   spec.aggregate.volume_fraction = 0.40;
@@ -107,4 +106,13 @@ TEST_CASE("study specimen: 40 % aggregate grown around 3 % of 30 mm fibres (SFRC
   const double per_fiber = spec.fiber.fiber_volume() / V;
   CHECK(std::abs(static_cast<double>(b.fibers().size()) * per_fiber - 0.03) <= per_fiber);
   CHECK(b.report().fibers_deleted == 0);
+}
+
+TEST_CASE("study specimen: 40 % aggregate and 3 % of 30 mm fibres built whole, matrix porosity 0.53 (SFRC3 at 0.40)") {
+  // Around 40 % aggregate and 3 % fibres the matrix at the common porosity target (0.47) jams:
+  // the packing ends at the edge of its porosity window with 10-32 MPa and balls pressed into the
+  // fibres by up to 0.44 r, and the DEM run that follows is unstable (docs/specimen.md §5). With
+  // room for the matrix (0.53) it packs at 1.2 MPa and reaches equilibrium. The configs of the
+  // calibrated SFRC0-3 runs stay at 0.36 and 0.47 (one matrix for the four mixes).
+  check_study_specimen("specimen_study_37x75_sfrc3.json", 0.03, 0.40, 0.53);
 }
