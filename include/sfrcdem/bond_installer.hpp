@@ -70,6 +70,14 @@ struct BondInstaller {
         if (!s.contacts_.slot_free(k) && s.contacts_.is_bonded(s.contacts_.at_slot(k))) continue;
         pairs.emplace_back(a, b);
       }
+    // Room for every new bond at once, law by law: no reallocation while they go in (a bonded
+    // specimen's bond states are its largest arrays) and no growth slack left after.
+    std::vector<std::size_t> added(Sim::Contacts::law_count, 0);
+    for (const auto& [a, b] : pairs)
+      ++added[s.groups_.groups()[s.groups_.group(s.particles_.phase[a], s.particles_.phase[b])].bonded.law];
+    Sim::Contacts::for_each_law([&]<std::size_t I>() {
+      if (added[I] > 0) s.contacts_.template list<I>().reserve(s.contacts_.template list<I>().size() + added[I]);
+    });
     for (const auto& [a, b] : pairs) install(s, a, b);
     return pairs.size();
   }

@@ -107,6 +107,8 @@ TEST_CASE("bonds installed in bulk, one by one, or by gap give the same simulati
   const auto& cl = by_gap.contacts<LinearParallelBond>();
   for (std::size_t c = 0; c < cl.size(); ++c) pairs.emplace_back(cl.i[c], cl.j[c]);
   REQUIRE(pairs.size() == installed);
+  // The installer reserved room for exactly its bonds: no growth slack in the bond states.
+  CHECK(cl.state.capacity() == cl.size());
   auto bulk = make();
   bulk.install_bonds(pairs);
   auto single = make();

@@ -72,3 +72,23 @@ TEST_CASE("contact list: the out-of-order count follows every add and swap-remov
     CHECK(l.out_of_order() == descents(l));
   }
 }
+
+TEST_CASE("contact list: the state arrays hold at most a quarter more than their contacts (no doubling slack)") {
+  // Every size up to 20,000 contacts: the capacity never exceeds size + size/4 + 64. Doubling
+  // (the standard library's growth) breaks the bound just after each power of two.
+  List l;
+  const contact::LinearState s;
+  std::size_t worst = 0, over = 0;
+  for (std::uint32_t k = 0; k < 20000; ++k) {
+    l.add(k, k + 1, 0, 0, core::kNoSlot, s);
+    const std::size_t n = l.size();
+    for (std::size_t cap : {l.i.capacity(), l.j.capacity(), l.group.capacity(), l.params.capacity(), l.pair.capacity(),
+                            l.state.capacity()}) {
+      over += cap > n + n / 4 + 64 ? 1 : 0;
+      worst = std::max(worst, cap - n);
+    }
+  }
+  MESSAGE("largest unused capacity: " << worst << " contacts, at up to 20000");
+  CHECK(over == 0);
+  CHECK(worst <= 20000 / 4 + 64);
+}

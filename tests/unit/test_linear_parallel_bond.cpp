@@ -136,9 +136,9 @@ TEST_CASE("parallel bond: geometry and stiffness from the bond deformability met
   Pair pair(reference_params());
   const auto& s = pair.s;
   CHECK(s.section.radius == sfrcdem::testing::approx(kR));
-  CHECK(s.section.area == sfrcdem::testing::approx(3.1416e-6).epsilon(1e-4));
-  CHECK(s.section.inertia == sfrcdem::testing::approx(7.854e-13).epsilon(1e-4));
-  CHECK(s.section.polar == sfrcdem::testing::approx(1.5708e-12).epsilon(1e-4));
+  CHECK(s.section.area() == sfrcdem::testing::approx(3.1416e-6).epsilon(1e-4));
+  CHECK(s.section.inertia() == sfrcdem::testing::approx(7.854e-13).epsilon(1e-4));
+  CHECK(s.section.polar() == sfrcdem::testing::approx(1.5708e-12).epsilon(1e-4));
   CHECK(s.bond_kn == sfrcdem::testing::approx(kKn));
   CHECK(s.bond_ks == sfrcdem::testing::approx(kKs));
   CHECK(s.status == BondStatus::bonded);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 
 #include "support/approx.hpp"
@@ -45,7 +46,7 @@ TEST_CASE("the axial capacity of an interface bond matches its closed form") {
   prm.bond_cohesion = 20e6;
   contact::SoftBondState s;
   s.kn = 3e13, s.ks = 2e13;
-  s.section.area = 3e-6;
+  s.section.radius = std::sqrt(3e-6 / std::numbers::pi);  // A = 3e-6 m²
   // Radial normal: pure shear, C = c·A.
   CHECK(lab::interface_axial_capacity(prm, s, 0.0) == approx(20e6 * 3e-6).epsilon(1e-12));
   // Matrix ball straight below the fibre ball: pure opening, C = σc·A.

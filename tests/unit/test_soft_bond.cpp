@@ -157,7 +157,7 @@ TEST_CASE("soft bond: stiffness and section from the deformability method") {
   const auto k = SoftBond::stiffness(pair.p, pair.s);
   CHECK(k.translational == sfrcdem::testing::approx(pair.s.kn * area));
   CHECK(k.shear == sfrcdem::testing::approx(pair.s.ks * area));
-  CHECK(k.rotational == sfrcdem::testing::approx(pair.s.ks * pair.s.section.polar + pair.s.kn * pair.s.section.inertia));
+  CHECK(k.rotational == sfrcdem::testing::approx(pair.s.ks * pair.s.section.polar() + pair.s.kn * pair.s.section.inertia()));
   CHECK(SoftBond::onset_elongation(pair.p, pair.s) == sfrcdem::testing::approx(5e6 / pair.s.kn));
 }
 

@@ -24,24 +24,36 @@
 
 namespace sfrcdem::contact {
 
-/// R̄, A, I, J of a bond (3D circular cross section).
-struct BondSection {
+/// R̄, A, I, J of a bond's circular cross section.
+struct SectionProperties {
   double radius = 0.0;   ///< R̄ [m]
-  double area = 0.0;     ///< A [m²]
-  double inertia = 0.0;  ///< I [m⁴], about an in-plane axis
-  double polar = 0.0;    ///< J [m⁴], about the normal
+  double area = 0.0;     ///< A = πR̄² [m²]
+  double inertia = 0.0;  ///< I = AR̄²/4 [m⁴], about an in-plane axis
+  double polar = 0.0;    ///< J = 2I [m⁴], about the normal
+};
+
+/// A bond's section as its state stores it: R̄ alone (8 bytes, not 32: the bond states are the
+/// largest arrays of a bonded run); A, I and J follow from it, computed the same way every time.
+struct BondSection {
+  double radius = 0.0;  ///< R̄ [m]
 
   /// The section of a bond with radius multiplier λ between the pieces of `g`. A wall has an
   /// infinite radius, so min(R1, R2) is R1 there, as docs/model.md §2.2 asks.
   static BondSection of(double radius_multiplier, const ContactGeometry& g) {
-    BondSection b;
-    b.radius = radius_multiplier * g.min_radius();
-    const double r2 = b.radius * b.radius;
+    return {radius_multiplier * g.min_radius()};
+  }
+  SectionProperties properties() const {
+    const double r2 = radius * radius;
+    SectionProperties b;
+    b.radius = radius;
     b.area = std::numbers::pi * r2;
     b.inertia = 0.25 * b.area * r2;
     b.polar = 2.0 * b.inertia;
     return b;
   }
+  double area() const { return properties().area; }
+  double inertia() const { return properties().inertia; }
+  double polar() const { return properties().polar; }
 };
 
 /// Bond status. The first four are PFC's `pb_state` codes; the soft bond adds two.
@@ -174,7 +186,7 @@ struct BondStrength {
 
 /// σ̄, τ̄, σ_avg and τ̄c of a bond carrying (normal_force, shear_force, twisting_moment,
 /// bending_moment); β is the moment-contribution factor.
-inline BondStresses bond_stresses(const BondSection& b, const BondStrength& strength, double beta,
+inline BondStresses bond_stresses(const SectionProperties& b, const BondStrength& strength, double beta,
                                   double normal_force, const Vec3& shear_force, double twisting_moment,
                                   const Vec3& bending_moment) {
   BondStresses s;

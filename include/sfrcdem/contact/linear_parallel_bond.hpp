@@ -114,7 +114,7 @@ struct LinearParallelBondParams : LinearParams {
 
 struct LinearParallelBondState {
   LinearState linear;                       ///< the linear part; its `normal` is the frame of the last step
-  BondSection section;                      ///< R̄, A, I, J, fixed at bonding
+  BondSection section;                      ///< R̄, fixed at bonding (A, I, J follow from it)
   double bond_kn = 0.0;                     ///< k̄n [Pa/m]
   double bond_ks = 0.0;                     ///< k̄s [Pa/m]
   double bond_normal_force = 0.0;           ///< F̄n [N], compressive positive, tension allowed
@@ -260,8 +260,8 @@ struct LinearParallelBond {
     const double kn = linear_detail::effective_stiffness(s.linear.kn, p.normal_damping_ratio);
     const double ks = linear_detail::effective_stiffness(s.linear.ks, p.shear_damping_ratio);
     if (s.status != BondStatus::bonded) return {std::max(kn, ks), ks, 0.0};
-    const double bn = s.bond_kn * s.section.area, bs = s.bond_ks * s.section.area;
-    const double rotational = s.bond_ks * s.section.polar + s.bond_kn * s.section.inertia;
+    const double bn = s.bond_kn * s.section.area(), bs = s.bond_ks * s.section.area();
+    const double rotational = s.bond_ks * s.section.polar() + s.bond_kn * s.section.inertia();
     if (!p.linear_part_while_bonded) return {std::max(bn, bs), bs, rotational};
     return {std::max(kn + bn, ks + bs), ks + bs, rotational};
   }
@@ -269,7 +269,7 @@ struct LinearParallelBond {
   /// σ̄, τ̄, σ_avg, τ̄c of the current bond (PFC pb_sigma, pb_tau, pb_shear); zero when unbonded.
   static BondStresses stresses(const Params& p, const State& s) {
     if (s.status != BondStatus::bonded) return {};
-    return bond_stresses(s.section, strength(p, s), p.moment_contribution_factor, s.bond_normal_force,
+    return bond_stresses(s.section.properties(), strength(p, s), p.moment_contribution_factor, s.bond_normal_force,
                          s.bond_shear_force, s.bond_twisting_moment, s.bond_bending_moment);
   }
 
@@ -282,7 +282,7 @@ struct LinearParallelBond {
 
   static double bond_energy(const State& s, double fn, const Vec3& fs, double mt, const Vec3& mb) {
     using bond_detail::spring_energy;
-    const BondSection& b = s.section;
+    const SectionProperties b = s.section.properties();
     return spring_energy(fn * fn, s.bond_kn * b.area) + spring_energy(fs.squaredNorm(), s.bond_ks * b.area) +
            spring_energy(mt * mt, s.bond_ks * b.polar) + spring_energy(mb.squaredNorm(), s.bond_kn * b.inertia);
   }
@@ -297,7 +297,7 @@ struct LinearParallelBond {
   static ContactForce bond_force(const Params& p, const ContactGeometry& g, State& s, EnergyTally& tally,
                                  const FrameRotation& frame) {
     const Vec3& n = g.normal;
-    const BondSection& b = s.section;
+    const SectionProperties b = s.section.properties();
     // History in the current frame: magnitudes kept exactly, so a rigid motion loads nothing.
     const double fn_old = s.bond_normal_force;
     const double mt_old = s.bond_twisting_moment;

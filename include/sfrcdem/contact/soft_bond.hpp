@@ -137,7 +137,7 @@ struct SoftBondParams {
 
 struct SoftBondState {
   LinearState linear;                  ///< unbonded springs kn·A, ks·A [N/m], dashpots and the frame n of the last step
-  BondSection section;                 ///< R̄, A, I, J
+  BondSection section;                 ///< R̄ (A, I, J follow from it)
   double kn = 0.0;                     ///< kn [Pa/m]
   double ks = 0.0;                     ///< ks [Pa/m]
   double normal_force = 0.0;           ///< bonded: undamaged Fnᵉ [N], compressive positive, tension allowed
@@ -190,8 +190,8 @@ struct SoftBond {
     LinearState& l = s.linear;
     l = LinearState{};
     l.normal = g.normal;
-    l.kn = s.kn * s.section.area;
-    l.ks = s.ks * s.section.area;
+    l.kn = s.kn * s.section.area();
+    l.ks = s.ks * s.section.area();
     l.cn = 2.0 * p.normal_damping_ratio * std::sqrt(g.effective_mass * l.kn);
     l.cs = 2.0 * p.shear_damping_ratio * std::sqrt(g.effective_mass * l.ks);
     clear_springs(s);
@@ -256,13 +256,13 @@ struct SoftBond {
     const double kn = linear_detail::effective_stiffness(s.linear.kn, p.normal_damping_ratio);
     const double ks = linear_detail::effective_stiffness(s.linear.ks, p.shear_damping_ratio);
     const bool moments = is_bonded(s) || p.unbonded_moment_resistance == 1;
-    return {std::max(kn, ks), ks, moments ? s.ks * s.section.polar + s.kn * s.section.inertia : 0.0};
+    return {std::max(kn, ks), ks, moments ? s.ks * s.section.polar() + s.kn * s.section.inertia() : 0.0};
   }
 
   /// σ, τ, σ_avg, τc of the bond with its current damage (PFC sb_sigma, sb_tau, sb_shear).
   static BondStresses stresses(const Params& p, const State& s) {
     if (!is_bonded(s)) return {};
-    return bond_stresses(s.section, strength(p), p.moment_contribution_factor,
+    return bond_stresses(s.section.properties(), strength(p), p.moment_contribution_factor,
                          damaged_normal(s.normal_force, s.damage), s.shear_force, s.twisting_moment,
                          (1.0 - s.damage) * s.bending_moment);
   }
@@ -299,14 +299,14 @@ struct SoftBond {
 
   static double bonded_energy(const State& s, double fn, const Vec3& fs, double mt, const Vec3& mb, double damage) {
     using bond_detail::spring_energy;
-    const BondSection& b = s.section;
+    const SectionProperties b = s.section.properties();
     const double normal_factor = fn < 0.0 ? 1.0 - damage : 1.0;
     return normal_factor * spring_energy(fn * fn, s.kn * b.area) + spring_energy(fs.squaredNorm(), s.ks * b.area) +
            spring_energy(mt * mt, s.ks * b.polar) + (1.0 - damage) * spring_energy(mb.squaredNorm(), s.kn * b.inertia);
   }
   static double moment_energy(const State& s, double mt, const Vec3& mb) {
     using bond_detail::spring_energy;
-    return spring_energy(mt * mt, s.ks * s.section.polar) + spring_energy(mb.squaredNorm(), s.kn * s.section.inertia);
+    return spring_energy(mt * mt, s.ks * s.section.polar()) + spring_energy(mb.squaredNorm(), s.kn * s.section.inertia());
   }
 
   static void clear_springs(State& s) {
@@ -372,7 +372,7 @@ struct SoftBond {
     const Vec3& dth = g.rotation_increment;
     const double dth_t = dth.dot(n);
     const Vec3 dth_b = dth - dth_t * n;
-    const double kb = s.kn * s.section.inertia, kt = s.ks * s.section.polar;
+    const double kb = s.kn * s.section.inertia(), kt = s.ks * s.section.polar();
 
     const Vec3 mb_old = frame.apply(s.bending_moment);
     Vec3 mb = mb_old - kb * dth_b;
@@ -391,7 +391,7 @@ struct SoftBond {
   static ContactForce bonded_force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
     const Vec3& n = g.normal;
     const Vec3 n_old = s.linear.normal;  // a copy: the frame is moved on below
-    const BondSection& b = s.section;
+    const SectionProperties b = s.section.properties();
     const double beta = p.moment_contribution_factor;
 
     // Old state, carried into the current frame.

@@ -24,10 +24,19 @@ struct ContactList {
 
   std::size_t add(std::uint32_t a, std::uint32_t b, std::uint32_t g, std::uint32_t p, std::uint32_t slot,
                   const typename Law::State& s) {
+    // Grow by a quarter, not the library's doubling: a bonded specimen's lists are filled once
+    // and then hardly grow, and doubling would leave up to half the state (the largest array of
+    // a bonded run) allocated and unused.
+    if (i.size() == i.capacity()) reserve(i.size() + i.size() / 4 + 64);
     i.push_back(a), j.push_back(b), group.push_back(g), params.push_back(p), pair.push_back(slot);
     state.push_back(s);
     out_of_order_ += descends(size() - 1) ? 1 : 0;
     return i.size() - 1;
+  }
+
+  /// Room for `n` contacts in every column.
+  void reserve(std::size_t n) {
+    i.reserve(n), j.reserve(n), group.reserve(n), params.reserve(n), pair.reserve(n), state.reserve(n);
   }
 
   /// Removes contact c by moving the last one into its place; returns the old index of the

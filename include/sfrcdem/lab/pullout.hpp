@@ -311,7 +311,7 @@ inline double interface_axial_capacity(const contact::SoftBondParams& prm, const
   const double denominator = s.ks * sn + (opening ? 1.0 : -1.0) * tan_phi * s.kn * c;
   const double delta_s = denominator > 0 ? prm.bond_cohesion / denominator : inf;
   const double delta = std::min(delta_t, delta_s);
-  return std::isfinite(delta) ? s.section.area * (s.kn * c * c + s.ks * sn * sn) * delta : inf;
+  return std::isfinite(delta) ? s.section.area() * (s.kn * c * c + s.ks * sn * sn) * delta : inf;
 }
 
 struct PullOutSample {
