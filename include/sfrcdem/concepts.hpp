@@ -41,15 +41,18 @@ concept ContactLaw = requires(const typename L::Params& p, const contact::Contac
 /// A contact law that can carry a bond: installed by the engine (install_bond) in one of the
 /// BondInstall modes (with the pair's key for per-bond draws), created unbonded when its group
 /// meets a new pair, asked whether the bond still holds (bond counts, residual-contact ratio),
-/// and read on the step it breaks (the break record and the bond radius go to the crack log).
+/// and asked for its force with a break record, which on the step it breaks goes with the bond
+/// radius to the crack log.
 template <class L>
 concept BondedContactLaw = ContactLaw<L> && L::bonded &&
     requires(const typename L::Params& p, const contact::ContactGeometry& g, typename L::State& s,
-             const typename L::State& cs, contact::BondInstallation how) {
+             const typename L::State& cs, contact::BondInstallation how, double dt, contact::EnergyTally& tally,
+             contact::BondBreak& broken) {
       { L::initialize(p, g, s, how) };
       { L::initialize_unbonded(p, g, s) };
       { L::is_bonded(cs) } -> std::convertible_to<bool>;
-      { L::break_record(s) } -> std::same_as<contact::BondBreak&>;
+      /// The step's force that also fills `broken` (pending true) on the step the bond breaks.
+      { L::force(p, g, s, dt, tally, broken) } -> std::same_as<contact::ContactForce>;
       { L::bond_radius(cs) } -> std::convertible_to<double>;
       /// The part of strain_energy held by the intact bond (PFC's pbstrain) [J]; the ledger
       /// reports it as bond strain energy beside the linear springs' strain energy.

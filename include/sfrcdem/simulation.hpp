@@ -270,6 +270,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     std::apply([&](const auto&... w) { ((b += w.bytes()), ...); }, boundaries_);
     b += loads_.capacity() * sizeof(ContactLoad) + outcomes_.capacity() + chunk_tallies_.capacity() * sizeof(contact::EnergyTally);
     for (const auto& f : found_) b += f.capacity() * sizeof(f[0]);
+    b += breaks_.capacity() * sizeof(contact::BondBreak);
+    for (const auto& k : chunk_breaks_) b += sizeof(k) + k.capacity() * sizeof(contact::BondBreak);
     return b;
   }
 
@@ -462,7 +464,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     Store& p = particles_;
     const std::size_t m = cl.size(), n_groups = tallies_.size(), chunks = core::chunk_count(m);
     const bool parallel = core::threads_used(options_.threads) > 1 && chunks > 1;
-    auto evaluate = [&](std::size_t c, contact::EnergyTally* tally, ContactLoad& load) {
+    // A bonded law fills `broken` on the step a bond breaks (one record per caller, reset after use).
+    auto evaluate = [&](std::size_t c, contact::EnergyTally* tally, ContactLoad& load,
+                        [[maybe_unused]] contact::BondBreak& broken) {
       const std::uint32_t a = cl.i[c], b = cl.j[c];
       const contact::ContactGeometry g = geometry(a, b, dt);
       const auto& prm = params[cl.params[c]];
@@ -470,27 +474,30 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         L::release(prm, g, cl.state[c], tally[cl.group[c]]);
         return ContactOutcome::released;
       }
-      const contact::ContactForce f = L::force(prm, g, cl.state[c], dt, tally[cl.group[c]]);
+      contact::ContactForce f;
+      if constexpr (L::bonded) f = L::force(prm, g, cl.state[c], dt, tally[cl.group[c]], broken);
+      else f = L::force(prm, g, cl.state[c], dt, tally[cl.group[c]]);
       // f acts on piece 2 (b); piece 1 (a) gets the opposite force and moment.
       load.force = f.force;
       load.torque_a = -f.moment - (g.point - p.position(a)).cross(f.force);
       load.torque_b = f.moment + (g.point - p.position(b)).cross(f.force);
       if constexpr (L::bonded)
-        if (L::break_record(cl.state[c]).pending) return ContactOutcome::cracked;
+        if (broken.pending) return ContactOutcome::cracked;
       return ContactOutcome::acting;
     };
     // Adds contact c's load to its particles that lie in [lo, hi); `book` also queues its
-    // removal or logs its crack (one caller per contact does). Every path adds to a particle
-    // in contact order, so its sums are the same bits whichever range covers it.
+    // removal or logs its crack from `broken` (one caller per contact does). Every path adds to
+    // a particle in contact order, so its sums are the same bits whichever range covers it.
     auto apply = [&](std::size_t c, ContactOutcome outcome, const ContactLoad& load, std::size_t lo, std::size_t hi,
-                     bool book) {
+                     bool book, [[maybe_unused]] const contact::BondBreak* broken) {
       if (outcome == ContactOutcome::released) {
         if (book) removals_.push_back(c);
         return;
       }
       const std::uint32_t a = cl.i[c], b = cl.j[c];
       if constexpr (L::bonded)
-        if (book && outcome == ContactOutcome::cracked) log_crack<L>(cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
+        if (book && outcome == ContactOutcome::cracked)
+          log_crack<L>(*broken, cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
       if (a >= lo && a < hi) {
         p.fx[a] -= load.force.x(), p.fy[a] -= load.force.y(), p.fz[a] -= load.force.z();
         p.add_torque(a, load.torque_a);
@@ -508,11 +515,13 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     const std::size_t stride = n_groups + 2;
     chunk_tallies_.assign((parallel ? chunks : 1) * stride, contact::EnergyTally{});
     if (!parallel) {
+      contact::BondBreak broken;
       for (std::size_t k = 0; k < chunks; ++k) {
         std::fill(chunk_tallies_.begin(), chunk_tallies_.end(), contact::EnergyTally{});
         for (std::size_t c = k * core::kChunkSize; c < std::min(m, (k + 1) * core::kChunkSize); ++c) {
           ContactLoad load;
-          apply(c, evaluate(c, chunk_tallies_.data(), load), load, 0, p.size(), true);
+          apply(c, evaluate(c, chunk_tallies_.data(), load, broken), load, 0, p.size(), true, &broken);
+          broken.pending = false;
         }
         add_chunk_tally(chunk_tallies_.data());
       }
@@ -520,12 +529,20 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     } else {
       loads_.resize(m);
       outcomes_.resize(m);
+      chunk_breaks_.resize(chunks);
       core::for_each_chunk(chunks, options_.threads, [&](std::size_t k) {
         contact::EnergyTally* tally = chunk_tallies_.data() + k * stride;
-        for (std::size_t c = k * core::kChunkSize; c < std::min(m, (k + 1) * core::kChunkSize); ++c)
-          outcomes_[c] = evaluate(c, tally, loads_[c]);
+        contact::BondBreak broken;
+        chunk_breaks_[k].clear();
+        for (std::size_t c = k * core::kChunkSize; c < std::min(m, (k + 1) * core::kChunkSize); ++c) {
+          outcomes_[c] = evaluate(c, tally, loads_[c], broken);
+          if (broken.pending) chunk_breaks_[k].push_back(broken), broken.pending = false;
+        }
       });
       for (std::size_t k = 0; k < chunks; ++k) add_chunk_tally(chunk_tallies_.data() + k * stride);
+      // The chunks' break records in chunk order: the cracked contacts' order.
+      breaks_.clear();
+      for (std::size_t k = 0; k < chunks; ++k) breaks_.insert(breaks_.end(), chunk_breaks_[k].begin(), chunk_breaks_[k].end());
       clock_.lap(phase_times_, observe::PhaseTimes::forces, I);
       // Each thread adds to the particles of its own range (the range its integrator chunks
       // cover), every contact in contact order: a particle's sums are the serial ones.
@@ -534,7 +551,13 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
         const std::size_t lo = particle_chunks * t / tasks * core::kChunkSize;
         const std::size_t hi = particle_chunks * (t + 1) / tasks * core::kChunkSize;
-        for (std::size_t c = 0; c < m; ++c) apply(c, outcomes_[c], loads_[c], lo, hi, t == 0);
+        std::size_t next_break = 0;  // thread 0 books, in contact order
+        for (std::size_t c = 0; c < m; ++c) {
+          const bool book = t == 0;
+          const contact::BondBreak* broken =
+              book && outcomes_[c] == ContactOutcome::cracked ? &breaks_[next_break++] : nullptr;
+          apply(c, outcomes_[c], loads_[c], lo, hi, book, broken);
+        }
       });
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
@@ -554,9 +577,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   }
 
   template <BondedContactLaw L>
-  void log_crack(typename L::State& s, const contact::ContactGeometry& g, std::uint32_t a, std::uint32_t b,
-                 std::uint32_t group) {
-    contact::BondBreak& record = L::break_record(s);
+  void log_crack(const contact::BondBreak& record, const typename L::State& s, const contact::ContactGeometry& g,
+                 std::uint32_t a, std::uint32_t b, std::uint32_t group) {
     observe::CrackEvent e;
     e.step = steps_;
     e.time = time_;
@@ -572,7 +594,6 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     e.strength = record.strength;
     e.energy = record.energy;
     cracks_.record(e);
-    record.pending = false;
   }
 
   Store particles_;
@@ -587,6 +608,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::vector<contact::EnergyTally> chunk_tallies_;
   std::vector<ContactLoad> loads_;
   std::vector<ContactOutcome> outcomes_;
+  std::vector<std::vector<contact::BondBreak>> chunk_breaks_;  ///< per contact chunk, in contact order
+  std::vector<contact::BondBreak> breaks_;                     ///< the chunks' records joined
   std::vector<std::vector<std::array<std::uint32_t, 3>>> found_;
   SimulationOptions options_;
   observe::CrackLog cracks_;

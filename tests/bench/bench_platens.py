@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Runs sfrcdem_bench on a small lattice of W2 (bonded_compression) or W3 (dense_frictional)
-and checks its platen forces against the analytic answer of the set-up.
+and checks its platen forces against the analytic answer of the set-up (and W2's memory a particle).
 
 The platens close on a simple-cubic lattice at v each. A uniform axial motion loads no shear
 spring, so every lattice column is a 1-D chain of masses m and springs k (the bond in W2, the
@@ -42,5 +42,10 @@ elif not (top > 0 and abs(top / expected - 1) <= 0.10):
     failures.append(f"top platen {top} N is not within 10 % of the chain answer {expected} N")
 if workload == "bonded_compression" and r.get("cracks") != 0:
     failures.append(f"{r.get('cracks')} bonds broke in a compression below their strength")
+# Memory is not timing: bytes() counts what the run holds, the same on every machine. W2's
+# target (issue 11) is 1 KiB a particle, contacts included (2.76 bonds a particle here), on one
+# thread: more threads add the per-contact loads of the ordered scatter (72 B a contact).
+if workload == "bonded_compression" and threads == "1" and not r["bytes_per_particle"] <= 1024:
+    failures.append(f"{r['bytes_per_particle']:.0f} B a particle, over W2's 1 KiB")
 if failures:
     sys.exit("; ".join(failures))

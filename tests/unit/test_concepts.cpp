@@ -137,9 +137,13 @@ struct LinearWithReferenceGap : LinearWithoutReferenceGap {
   static double reference_gap(const Params& p) { return p.reference_gap; }
 };
 
-/// A parallel bond that hides its break record: the engine could not log its cracks.
+/// A parallel bond whose force keeps no break record (only the plain law's force, which hides
+/// the base's record-taking one): the engine could not log its cracks.
 struct BondWithoutBreakRecord : contact::LinearParallelBond {
-  static contact::BondBreak& break_record(State&) = delete;
+  static contact::ContactForce force(const Params& p, const contact::ContactGeometry& g, State& s, double dt,
+                                     contact::EnergyTally& t) {
+    return contact::LinearParallelBond::force(p, g, s, dt, t);
+  }
 };
 /// A parallel bond that does not say how much of its strain energy the bond holds: the ledger
 /// could not report bond strain energy.
@@ -160,7 +164,7 @@ static_assert(!Boundary<NoBodyForceTrait, Store>);
 static_assert(!Integrator<VerletWithoutTrait, Store>);
 static_assert(!ContactLaw<LinearWithoutReferenceGap>);
 static_assert(ContactLaw<LinearWithReferenceGap>);
-static_assert(!BondedContactLaw<BondWithoutBreakRecord>);
+static_assert(ContactLaw<BondWithoutBreakRecord> && !BondedContactLaw<BondWithoutBreakRecord>);
 static_assert(!BondedContactLaw<BondWithoutBondStrain>);
 
 

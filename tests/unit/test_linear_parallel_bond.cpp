@@ -95,6 +95,7 @@ struct Pair {
   contact::EnergyTally tally;
   contact::ContactForce f;
   contact::ContactGeometry g;
+  contact::BondBreak broken;  ///< the force's break record: set on the break step, kept until reset
   double work = 0.0;
   int steps = 0;
   sfrcdem::testing::OnsetReleaseCount onsets;  ///< of the linear part: bounds tally.transition
@@ -111,7 +112,7 @@ struct Pair {
     move(b, x2, w2, kDt);
     g = geometry(a, b, kDt);
     const bool was_active = s.linear.active;
-    const contact::ContactForce next = LinearParallelBond::force(p, g, s, kDt, tally);
+    const contact::ContactForce next = LinearParallelBond::force(p, g, s, kDt, tally, broken);
     onsets.record(was_active, s.linear, g.displacement_increment, p.friction);
     work += -0.5 * (f.force + next.force).dot(g.displacement_increment) -
             0.5 * (f.moment + next.moment).dot(g.rotation_increment);
@@ -189,7 +190,7 @@ TEST_CASE("parallel bond: direct tension breaks at sigma_c A and delta_t, energy
   const double f_t = 5e6 * kA;                 // 15.708 N
   const double delta_t = 5e6 / kKn;            // 3.333e-7 m
   MESSAGE("tension: F before break ", -force_before, " N, break at ", delta_break, " m, E_pbstrain before ",
-          energy_before, " J, tally.broken ", pair.tally.broken, " J, record energy ", pair.s.last_break.energy, " J");
+          energy_before, " J, tally.broken ", pair.tally.broken, " J, record energy ", pair.broken.energy, " J");
   CHECK(f_t == sfrcdem::testing::approx(15.708).epsilon(1e-4));
   CHECK(delta_break == sfrcdem::testing::approx(delta_t).epsilon(5e-3));
   CHECK(-force_before == sfrcdem::testing::approx(f_t).epsilon(5e-3));
@@ -198,7 +199,7 @@ TEST_CASE("parallel bond: direct tension breaks at sigma_c A and delta_t, energy
   CHECK(pair.f.force.norm() == 0.0);  // the bond force drops on the break step
   CHECK(pair.energy() == 0.0);
 
-  const auto& rec = pair.s.last_break;
+  const auto& rec = pair.broken;
   CHECK(rec.pending);
   CHECK(rec.mode == BreakMode::tension);
   CHECK(contact::is_tensile(rec.mode));
@@ -216,10 +217,11 @@ TEST_CASE("parallel bond: direct tension breaks at sigma_c A and delta_t, energy
 
   // After the break the contact follows the linear part: apart, so it is given up.
   CHECK_FALSE(LinearParallelBond::keeps_contact(pair.p, pair.g, pair.s));
-  // The engine clears the record; the law does not set it again while nothing breaks.
-  pair.s.last_break.pending = false;
+  // The caller resets the record (as the engine does); the law does not set it again while
+  // nothing breaks.
+  pair.broken.pending = false;
   pair.step(pair.b.x + Vec3(du, 0, 0));
-  CHECK_FALSE(pair.s.last_break.pending);
+  CHECK_FALSE(pair.broken.pending);
   CHECK(pair.f.force.norm() == 0.0);
 }
 
@@ -239,9 +241,9 @@ TEST_CASE("parallel bond: pure shear breaks at c A (docs/model.md §2.8.2)") {
   MESSAGE("pure shear: |F| before break ", shear_before, " N at ", slid, " m");
   CHECK(shear_before == sfrcdem::testing::approx(31.416).epsilon(5e-3));  // c·A
   CHECK(slid == sfrcdem::testing::approx(1.3333e-6).epsilon(5e-3));
-  CHECK(pair.s.last_break.mode == BreakMode::shear);
+  CHECK(pair.broken.mode == BreakMode::shear);
   CHECK(pair.s.status == BondStatus::broken_shear);
-  CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(10e6).epsilon(1e-3));  // σ_avg ≈ 0
+  CHECK(pair.broken.strength == sfrcdem::testing::approx(10e6).epsilon(1e-3));  // σ_avg ≈ 0
   CHECK(pair.tally.broken == sfrcdem::testing::approx(0.5 * 31.416 * 1.3333e-6).epsilon(1e-2));
 }
 
@@ -267,11 +269,11 @@ TEST_CASE("parallel bond: Mohr-Coulomb shear strength under normal preload (docs
       pair.step(pair.orbit(++k * dphi));
     }
     REQUIRE_FALSE(pair.bonded());
-    MESSAGE("preload ", c.sigma_avg, " Pa: shear break at tau ", pair.s.last_break.tau, " Pa, strength ",
-            pair.s.last_break.strength, " Pa");
-    CHECK(pair.s.last_break.mode == BreakMode::shear);
-    CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(c.tau_c).epsilon(5e-3));
-    CHECK(pair.s.last_break.tau == sfrcdem::testing::approx(c.tau_c).epsilon(5e-3));
+    MESSAGE("preload ", c.sigma_avg, " Pa: shear break at tau ", pair.broken.tau, " Pa, strength ",
+            pair.broken.strength, " Pa");
+    CHECK(pair.broken.mode == BreakMode::shear);
+    CHECK(pair.broken.strength == sfrcdem::testing::approx(c.tau_c).epsilon(5e-3));
+    CHECK(pair.broken.tau == sfrcdem::testing::approx(c.tau_c).epsilon(5e-3));
     CHECK(tau_before == sfrcdem::testing::approx(c.tau_c).epsilon(5e-3));
   }
 }
@@ -306,7 +308,7 @@ TEST_CASE("parallel bond: bending fails in tension at sigma_c/(beta kn R) (docs/
     REQUIRE_FALSE(pair.bonded());
     MESSAGE("bending, beta ", c.beta, ": break at ", theta, " rad, M before ", moment_before, " N m");
     CHECK(theta == sfrcdem::testing::approx(c.theta).epsilon(5e-3));
-    CHECK(pair.s.last_break.mode == BreakMode::tension);
+    CHECK(pair.broken.mode == BreakMode::tension);
     if (c.beta == 1.0) CHECK(moment_before == sfrcdem::testing::approx(3.927e-3).epsilon(5e-3));
   }
 }
@@ -323,7 +325,7 @@ TEST_CASE("parallel bond: twist fails in shear at c/(beta ks R) (docs/model.md �
   REQUIRE_FALSE(pair.bonded());
   MESSAGE("twist: break at ", theta, " rad");
   CHECK(theta == sfrcdem::testing::approx(1.3333e-3).epsilon(5e-3));
-  CHECK(pair.s.last_break.mode == BreakMode::shear);
+  CHECK(pair.broken.mode == BreakMode::shear);
 }
 
 TEST_CASE("parallel bond: a rigidly rotated pair keeps its bond loads (docs/model.md §2.8.8)") {
@@ -542,7 +544,7 @@ TEST_CASE("parallel bond: a scattered bond breaks at its own strength in tension
     }
     REQUIRE_FALSE(pair.bonded());
     CHECK(force_before == sfrcdem::testing::approx(ft * 5e6 * kA).epsilon(5e-3));
-    CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(ft * 5e6).epsilon(1e-6));
+    CHECK(pair.broken.strength == sfrcdem::testing::approx(ft * 5e6).epsilon(1e-6));
     CHECK(LinearParallelBond::stresses(pair.p, pair.s).sigma == 0.0);  // broken: no stresses
   }
   {  // pure shear: breaks at fc·c·A (σ_avg ≈ 0)
@@ -559,7 +561,7 @@ TEST_CASE("parallel bond: a scattered bond breaks at its own strength in tension
       }
     }
     REQUIRE_FALSE(pair.bonded());
-    CHECK(pair.s.last_break.mode == BreakMode::shear);
+    CHECK(pair.broken.mode == BreakMode::shear);
     CHECK(shear_before == sfrcdem::testing::approx(fc * 10e6 * kA).epsilon(5e-3));
   }
 }

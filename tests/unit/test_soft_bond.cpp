@@ -99,6 +99,7 @@ struct Pair {
   contact::EnergyTally tally;
   contact::ContactForce f;
   contact::ContactGeometry g;
+  contact::BondBreak broken;  ///< the force's break record: set on the break step, kept until reset
   double work = 0.0;  ///< done on the contact by the two balls (trapezoidal) [J]
   int steps = 0;
   /// Onsets and releases of the unbonded springs: they bound tally.transition. (A bonded step
@@ -118,7 +119,7 @@ struct Pair {
     move(b, x2, w2, kDt);
     g = geometry(a, b, kDt);
     const bool was_bonded = Law::is_bonded(s), was_active = s.linear.active;
-    const contact::ContactForce next = Law::force(p, g, s, kDt, tally);
+    const contact::ContactForce next = Law::force(p, g, s, kDt, tally, broken);
     if (!was_bonded) onsets.record(was_active, s.linear, g.displacement_increment, p.friction);
     work += -0.5 * (f.force + next.force).dot(g.displacement_increment) -
             0.5 * (f.moment + next.moment).dot(g.rotation_increment);
@@ -186,9 +187,9 @@ TEST_CASE("soft bond: with xi = 0 it is the parallel bond, step by step (docs/mo
     REQUIRE_FALSE(soft.bonded());
     CHECK(force_before == sfrcdem::testing::approx(15.708).epsilon(5e-3));
     CHECK(u == sfrcdem::testing::approx(3.3333e-7).epsilon(5e-3));
-    CHECK(soft.s.last_break.mode == BreakMode::tension);
+    CHECK(soft.broken.mode == BreakMode::tension);
     CHECK(soft.s.status == BondStatus::broken_tension);
-    CHECK(soft.s.last_break.energy == sfrcdem::testing::approx(brittle.s.last_break.energy).epsilon(1e-12));
+    CHECK(soft.broken.energy == sfrcdem::testing::approx(brittle.broken.energy).epsilon(1e-12));
     CHECK(soft.tally.broken == sfrcdem::testing::approx(brittle.tally.broken).epsilon(1e-12));
     CHECK(soft.tally.softening == 0.0);
     CHECK(soft.f.force.norm() == 0.0);
@@ -208,9 +209,9 @@ TEST_CASE("soft bond: with xi = 0 it is the parallel bond, step by step (docs/mo
       REQUIRE((soft.f.moment - brittle.f.moment).norm() <= 1e-12 * (1e-3 + brittle.f.moment.norm()));
     }
     REQUIRE_FALSE(soft.bonded());
-    CHECK(soft.s.last_break.mode == brittle.s.last_break.mode);
-    CHECK(soft.s.last_break.sigma == sfrcdem::testing::approx(brittle.s.last_break.sigma).epsilon(1e-12));
-    CHECK(soft.s.last_break.energy == sfrcdem::testing::approx(brittle.s.last_break.energy).epsilon(1e-12));
+    CHECK(soft.broken.mode == brittle.broken.mode);
+    CHECK(soft.broken.sigma == sfrcdem::testing::approx(brittle.broken.sigma).epsilon(1e-12));
+    CHECK(soft.broken.energy == sfrcdem::testing::approx(brittle.broken.energy).epsilon(1e-12));
   }
 }
 
@@ -248,14 +249,14 @@ TEST_CASE("soft bond: monotonic tension follows the envelope to removal at u_cri
   // The stored energy at removal (½γσc·u_crit·A) is released; the rest was softening.
   const double released = 0.5 * 0.2 * kSigmaC * u_crit * kA;
   CHECK(energy_before == sfrcdem::testing::approx(released).epsilon(1e-2));
-  CHECK(pair.s.last_break.energy == sfrcdem::testing::approx(released).epsilon(1e-2));
+  CHECK(pair.broken.energy == sfrcdem::testing::approx(released).epsilon(1e-2));
   CHECK(pair.tally.broken == sfrcdem::testing::approx(released).epsilon(1e-2));
   CHECK(pair.tally.softening == sfrcdem::testing::approx(1.0158e-5 - released).epsilon(1e-2));
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
   CHECK(pair.tally.transition == 0.0);  // bonded to removal, then apart: no spring started or ended
-  CHECK(pair.s.last_break.mode == BreakMode::softening_exhausted);
-  CHECK(contact::is_tensile(pair.s.last_break.mode));
-  CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(0.2 * kSigmaC));
+  CHECK(pair.broken.mode == BreakMode::softening_exhausted);
+  CHECK(contact::is_tensile(pair.broken.mode));
+  CHECK(pair.broken.strength == sfrcdem::testing::approx(0.2 * kSigmaC));
   CHECK(pair.s.status == BondStatus::broken_softening);
   CHECK(pair.f.force.norm() == 0.0);
   CHECK_FALSE(SoftBond::keeps_contact(pair.p, pair.g, pair.s));
@@ -318,7 +319,7 @@ TEST_CASE("soft bond: bending drives the softening through the elongation beta R
   CHECK(onset == sfrcdem::testing::approx(3.3333e-4).epsilon(5e-3));
   CHECK(moment_at_onset == sfrcdem::testing::approx(3.927e-3).epsilon(5e-3));
   CHECK(theta == sfrcdem::testing::approx(1.1333e-3).epsilon(5e-3));
-  CHECK(pair.s.last_break.mode == BreakMode::softening_exhausted);
+  CHECK(pair.broken.mode == BreakMode::softening_exhausted);
   CHECK(pair.tally.softening > 0.0);
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
   CHECK(pair.tally.transition == 0.0);  // bonded to removal, apart after it
@@ -334,9 +335,9 @@ TEST_CASE("soft bond: shear failure at c A, no softening branch (docs/model.md �
   }
   REQUIRE_FALSE(pair.bonded());
   CHECK(shear_before == sfrcdem::testing::approx(31.416).epsilon(5e-3));
-  CHECK(pair.s.last_break.mode == BreakMode::shear);
+  CHECK(pair.broken.mode == BreakMode::shear);
   CHECK(pair.s.status == BondStatus::broken_shear);
-  CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(10e6).epsilon(1e-3));
+  CHECK(pair.broken.strength == sfrcdem::testing::approx(10e6).epsilon(1e-3));
   CHECK(pair.tally.softening == 0.0);
   CHECK(pair.s.damage == 0.0);
   // Apart: the unbonded contact carries nothing and is given up.
@@ -356,8 +357,8 @@ TEST_CASE("soft bond: after debonding the contact slides at mu N and dissipates 
   int k = 0;
   while (pair.bonded() && k < 20000) pair.step(pair.orbit(++k * dphi));
   REQUIRE_FALSE(pair.bonded());
-  CHECK(pair.s.last_break.mode == BreakMode::shear);
-  CHECK(pair.s.last_break.strength == sfrcdem::testing::approx(tau_c).epsilon(1e-6));
+  CHECK(pair.broken.mode == BreakMode::shear);
+  CHECK(pair.broken.strength == sfrcdem::testing::approx(tau_c).epsilon(1e-6));
   CHECK(pair.tally.softening == 0.0);
   CHECK(SoftBond::keeps_contact(pair.p, pair.g, pair.s));  // still pressed together
   // The shear force is cut to μN on the removal step; the cut part is released.
@@ -425,18 +426,18 @@ TEST_CASE("soft bond: optional moment resistance of the unbonded contact") {
   }
 }
 
-TEST_CASE("soft bond: a bonded contact lives whatever the gap; the break record is the engine's to clear") {
+TEST_CASE("soft bond: a bonded contact lives whatever the gap; the break record is set on the removal step alone") {
   Pair<SoftBond> pair(reference_params());
   pair.stretch_to(5e-7);  // in one step: past u_t, into softening, far beyond the contact gap
   CHECK(pair.s.status == BondStatus::softening);
   CHECK(SoftBond::is_bonded(pair.s));
   CHECK(SoftBond::keeps_contact(pair.p, pair.g, pair.s));
-  CHECK_FALSE(pair.s.last_break.pending);
+  CHECK_FALSE(pair.broken.pending);
   pair.stretch_to(2e-6);
-  CHECK(pair.s.last_break.pending);
-  pair.s.last_break.pending = false;  // what the engine does after logging the crack
+  CHECK(pair.broken.pending);
+  pair.broken.pending = false;  // what the engine does after logging the crack
   pair.stretch_to(3e-6);
-  CHECK_FALSE(pair.s.last_break.pending);
+  CHECK_FALSE(pair.broken.pending);
   CHECK(std::abs(pair.residual()) <= 1e-9 * pair.work);
   CHECK(pair.tally.transition == 0.0);  // removed apart, and apart since: no spring started or ended
 }

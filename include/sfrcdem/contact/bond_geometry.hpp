@@ -130,9 +130,10 @@ enum class BreakMode : std::uint8_t { none = 0, tension = 1, shear = 2, softenin
 constexpr bool is_tensile(BreakMode m) { return m == BreakMode::tension || m == BreakMode::softening_exhausted; }
 
 /// What `force` records on the step a bond breaks (docs/model.md §6: the arguments of PFC's
-/// `bond_break` event). Position, normal and bodies are the engine's; the radius is in the state.
+/// `bond_break` event), in a record the caller passes: it lives one step, so the contact's
+/// state does not carry it. Position, normal and bodies are the engine's; the radius is in the state.
 struct BondBreak {
-  bool pending = false;               ///< set by force(); the engine clears it after reading
+  bool pending = false;               ///< set by force() on the break step
   BreakMode mode = BreakMode::none;
   std::uint8_t padding[6] = {};  ///< explicit padding, zero: a saved state has the same bytes on every run
   double sigma = 0.0;     ///< σ̄ [Pa], peripheral normal stress at break, tension positive

@@ -125,15 +125,14 @@ struct LinearParallelBondState {
   float cohesion_factor = 1.0f;             ///< this bond's c̄ / the group's
   BondStatus status = BondStatus::never_bonded;
   std::uint8_t padding[7] = {};  ///< explicit padding, zero: a saved state has the same bytes on every run
-  BondBreak last_break;                     ///< filled on the break step; the engine clears `pending`
 };
 static_assert(sizeof(LinearParallelBondState) ==
-                  sizeof(LinearState) + sizeof(BondSection) + 4 * sizeof(double) + 2 * sizeof(Vec3) + 16 + sizeof(BondBreak),
+                  sizeof(LinearState) + sizeof(BondSection) + 4 * sizeof(double) + 2 * sizeof(Vec3) + 16,
               "LinearParallelBondState has hidden padding");
 
 /// A LinearParallelBondState read back as bytes (a checkpoint) holds valid flags and kinds.
 inline bool checkpoint_valid(const LinearParallelBondState& s) {
-  return checkpoint_valid(s.linear) && checkpoint_valid(s.status) && checkpoint_valid(s.last_break);
+  return checkpoint_valid(s.linear) && checkpoint_valid(s.status);
 }
 
 /// The linear parallel bond as a contact-law policy (concepts.hpp: ContactLaw).
@@ -177,12 +176,9 @@ struct LinearParallelBond {
     clear_bond(s);
     s.tensile_factor = s.cohesion_factor = 1.0f;
     s.status = BondStatus::never_bonded;
-    s.last_break = {};
   }
 
   static bool is_bonded(const State& s) { return s.status == BondStatus::bonded; }
-  /// The record of the break step, which the engine reads and clears (crack log).
-  static BondBreak& break_record(State& s) { return s.last_break; }
   /// R̄ [m] of the bond's cross section.
   static double bond_radius(const State& s) { return s.section.radius; }
   /// g_r [m] of the linear part: it engages at gap ≤ g_r.
@@ -194,14 +190,18 @@ struct LinearParallelBond {
     LinearPart::start_at_rest(p, g, s.linear);
   }
 
-  static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
+  /// The step's force; on the step the bond breaks `broken` is filled (pending true) for the
+  /// engine's crack log, otherwise it is left as it was. The record is not part of the state:
+  /// it lives one step, so the state does not carry it (40 B per contact).
+  static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally,
+                            BondBreak& broken) {
     ContactForce out;
     // One frame rotation (s.linear.normal → g.normal, with the twist) for the linear part's
     // shear and the bond's shear and bending: the bond goes first, as LinearPart::force moves
     // s.linear.normal on.
     const FrameRotation frame(s.linear.normal, g.normal, g.twist_angle);
     if (s.status == BondStatus::bonded) {
-      out = bond_force(p, g, s, tally, frame);
+      out = bond_force(p, g, s, tally, frame, broken);
       if (!p.linear_part_while_bonded) {
         if (s.status == BondStatus::bonded) {
           s.linear.normal = g.normal;  // the frame the next step rotates from
@@ -219,6 +219,11 @@ struct LinearParallelBond {
     out.force += lin.force;
     out.moment += lin.moment;
     return out;
+  }
+  /// The step's force without its break record (a caller that keeps no crack log).
+  static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
+    BondBreak ignored;
+    return force(p, g, s, dt, tally, ignored);
   }
 
   /// PFC never deletes a bonded contact; after the break it lives while the linear part touches.
@@ -295,7 +300,7 @@ struct LinearParallelBond {
   }
 
   static ContactForce bond_force(const Params& p, const ContactGeometry& g, State& s, EnergyTally& tally,
-                                 const FrameRotation& frame) {
+                                 const FrameRotation& frame, BondBreak& broken) {
     const Vec3& n = g.normal;
     const SectionProperties b = s.section.properties();
     // History in the current frame: magnitudes kept exactly, so a rigid motion loads nothing.
@@ -339,8 +344,8 @@ struct LinearParallelBond {
     const double energy_old = bond_energy(s, fn_old, fs_old, mt_old, mb_old);
     const double work = -0.5 * (fn_old * n + fs_old).dot(dd) - 0.5 * (mt_old * n + mb_old).dot(dth);
     tally.broken += energy_old + work;
-    s.last_break = {.pending = true, .mode = mode, .sigma = str.sigma, .tau = str.tau, .strength = exceeded,
-                    .energy = bond_energy(s, fn, fs, mt, mb)};
+    broken = {.pending = true, .mode = mode, .sigma = str.sigma, .tau = str.tau, .strength = exceeded,
+              .energy = bond_energy(s, fn, fs, mt, mb)};
     s.status = mode == BreakMode::tension ? BondStatus::broken_tension : BondStatus::broken_shear;
     clear_bond(s);
     return {};

@@ -150,15 +150,13 @@ struct SoftBondState {
   bool bending_slip = false;           ///< PFC sb_slipb (unbonded, moment resistance on)
   bool twisting_slip = false;          ///< PFC sb_slipt
   std::uint8_t padding[5] = {};  ///< explicit padding, zero: a saved state has the same bytes on every run
-  BondBreak last_break;                ///< filled on the removal step; the engine clears `pending`
 };
-static_assert(sizeof(SoftBondState) == sizeof(LinearState) + sizeof(BondSection) + 6 * sizeof(double) + 2 * sizeof(Vec3) + 8 +
-                  sizeof(BondBreak),
+static_assert(sizeof(SoftBondState) == sizeof(LinearState) + sizeof(BondSection) + 6 * sizeof(double) + 2 * sizeof(Vec3) + 8,
               "SoftBondState has hidden padding");
 
 /// A SoftBondState read back as bytes (a checkpoint) holds valid flags and kinds.
 inline bool checkpoint_valid(const SoftBondState& s) {
-  return checkpoint_valid(s.linear) && checkpoint_valid(s.status) && checkpoint_valid(s.last_break) &&
+  return checkpoint_valid(s.linear) && checkpoint_valid(s.status) &&
          sfrcdem::detail::bool_bytes_ok(s.bending_slip) && sfrcdem::detail::bool_bytes_ok(s.twisting_slip);
 }
 
@@ -199,14 +197,11 @@ struct SoftBond {
     s.damage = 0.0;
     s.status = BondStatus::never_bonded;
     s.bending_slip = s.twisting_slip = false;
-    s.last_break = {};
   }
 
   static bool is_bonded(const State& s) {
     return s.status == BondStatus::bonded || s.status == BondStatus::softening;
   }
-  /// The record of the removal step, which the engine reads and clears (crack log).
-  static BondBreak& break_record(State& s) { return s.last_break; }
   /// R̄ [m] of the bond's cross section.
   static double bond_radius(const State& s) { return s.section.radius; }
   /// g_r [m]: the unbonded contact engages at gap ≤ g_r.
@@ -218,8 +213,16 @@ struct SoftBond {
     LinearPart::start_at_rest(linear_params(p, s.status != BondStatus::never_bonded), g, s.linear);
   }
 
+  /// The step's force; on the removal step `broken` is filled (pending true) for the engine's
+  /// crack log, otherwise it is left as it was (a one-step record, not part of the state).
+  static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally,
+                            BondBreak& broken) {
+    return is_bonded(s) ? bonded_force(p, g, s, dt, tally, broken) : unbonded_force(p, g, s, dt, tally);
+  }
+  /// The step's force without its break record (a caller that keeps no crack log).
   static ContactForce force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
-    return is_bonded(s) ? bonded_force(p, g, s, dt, tally) : unbonded_force(p, g, s, dt, tally);
+    BondBreak ignored;
+    return force(p, g, s, dt, tally, ignored);
   }
 
   /// Bonded (also while softening) the contact lives whatever the gap; then while it touches.
@@ -388,7 +391,8 @@ struct SoftBond {
     return out;
   }
 
-  static ContactForce bonded_force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally) {
+  static ContactForce bonded_force(const Params& p, const ContactGeometry& g, State& s, double dt, EnergyTally& tally,
+                                   BondBreak& broken) {
     const Vec3& n = g.normal;
     const Vec3 n_old = s.linear.normal;  // a copy: the frame is moved on below
     const SectionProperties b = s.section.properties();
@@ -485,8 +489,8 @@ struct SoftBond {
     const Vec3 moment_kept = s.twisting_moment * n + s.bending_moment;
     const double work_kept = -0.5 * (force_old + force_kept).dot(dd) - 0.5 * (moment_old + moment_kept).dot(dth);
     tally.broken += energy_old + work_kept - energy_after - softening;
-    s.last_break = {.pending = true, .mode = mode, .sigma = str.sigma, .tau = str.tau, .strength = exceeded,
-                    .energy = energy_new - energy_after};
+    broken = {.pending = true, .mode = mode, .sigma = str.sigma, .tau = str.tau, .strength = exceeded,
+              .energy = energy_new - energy_after};
     s.status = mode == BreakMode::shear       ? BondStatus::broken_shear
                : mode == BreakMode::tension   ? BondStatus::broken_tension
                                               : BondStatus::broken_softening;
