@@ -8,7 +8,6 @@
 // Default: data/settle_default_config.json (1,500 balls of 0.45–0.72 mm in a Ø37 mm cylinder).
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 #include <random>
 #include <sstream>
 #include <string>
@@ -86,8 +85,7 @@ int run(const examples::Options& opt) {
                                                 : std::max(lp.normal_stiffness, lp.shear_stiffness);
   const double dt = safety * std::sqrt(0.4 * m_min / (k_max / lp.stiffness_ratio)) *
                     (std::sqrt(1 + lp.normal_damping_ratio * lp.normal_damping_ratio) - lp.normal_damping_ratio);
-  const auto steps = static_cast<std::size_t>(std::ceil(duration / dt));
-  const auto every = static_cast<std::size_t>(interval);
+  const auto steps = static_cast<std::size_t>(std::ceil(duration / dt)), every = static_cast<std::size_t>(interval);
 
   std::ostringstream history;
   history << "step,time_s,kinetic_j,strain_j,slip_j,dashpot_j,local_damping_j,body_work_j,boundary_work_j,"
@@ -101,16 +99,13 @@ int run(const examples::Options& opt) {
   });
 
   const auto& p = sim.particles();
+  auto ball_volume = [&](std::size_t i) { return 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3); };
   double top = 0.0, volume = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    top = std::max(top, p.z[i] + p.radius[i]);
-    volume += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
-  }
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.z[i] + p.radius[i]), volume += ball_volume(i);
   // Packing fraction of the lower 80 % of the bed (the free surface is ragged).
   const double z_cut = 0.8 * top;
   double inner = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (p.z[i] < z_cut) inner += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[i], 3);
+  for (std::size_t i = 0; i < p.size(); ++i) inner += p.z[i] < z_cut ? ball_volume(i) : 0.0;
   const auto e = sim.energy();
   const TimeStepEstimate dt_est = sim.critical_time_step();
   const double weight = volume * density * 9.81;

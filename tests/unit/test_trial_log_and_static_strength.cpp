@@ -108,6 +108,12 @@ TEST_CASE("the static strength of a DIF: a stated value needs its source, a resu
                  "another mix"));
   CHECK(contains(input_error_of([&] { io::static_strength_from_results(dir / "none.json", spec, calibrated, "p"); }),
                  "cannot read"));
+  // A file that is there but not JSON says so, not that it cannot be read.
+  std::ofstream(dir / "broken.json") << "{\"ucs_pa\": 4";
+  const std::string broken =
+      input_error_of([&] { io::static_strength_from_results(dir / "broken.json", spec, calibrated, "p"); });
+  CHECK(contains(broken, "broken.json is not JSON"));
+  CHECK_FALSE(contains(broken, "cannot read"));
 }
 
 TEST_CASE("config.static_strength: every source's keys are read by path, none falls back silently") {

@@ -18,9 +18,11 @@
 
 namespace sfrcdem::io {
 
-/// The JSON in `file`, or nothing when it cannot be read or parsed (the caller says why it wanted it).
-inline std::optional<Json> try_read_json_file(const std::filesystem::path& file) {
+/// The JSON in `file`, or nothing when it cannot be read or parsed (the caller says why it
+/// wanted it); `unreadable`, when given, tells the two apart.
+inline std::optional<Json> try_read_json_file(const std::filesystem::path& file, bool* unreadable = nullptr) {
   std::ifstream in(file);
+  if (unreadable != nullptr) *unreadable = !in;
   if (!in) return std::nullopt;
   Json j = Json::parse(std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()), nullptr, false);
   if (j.is_discarded()) return std::nullopt;
@@ -31,8 +33,9 @@ inline std::optional<Json> try_read_json_file(const std::filesystem::path& file)
 /// Errors name `path` (the config key that gave the file) and the file.
 inline lab::StaticStrength static_strength_from_results(const std::filesystem::path& file, const specimen::SpecimenSpec& spec,
                                                         const specimen::SpecimenGroups& groups, const std::string& path) {
-  if (!std::ifstream(file)) throw InputError(path + ": cannot read " + file.string() + " (run the compression test of the mix first)");
-  const std::optional<Json> read = try_read_json_file(file);
+  bool unreadable = false;
+  const std::optional<Json> read = try_read_json_file(file, &unreadable);
+  if (unreadable) throw InputError(path + ": cannot read " + file.string() + " (run the compression test of the mix first)");
   if (!read) throw InputError(path + ": " + file.string() + " is not JSON");
   const Json& j = *read;
   const Json* ucs = find_member(j, "ucs_pa");
