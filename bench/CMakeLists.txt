@@ -26,4 +26,8 @@ if(SFRCDEM_BUILD_TESTS)
   add_test(NAME bench/sfrc_shpb/asks_for_a_specimen COMMAND sfrcdem_bench --workload sfrc_shpb --json ${bench_work}/w4.json --quiet)
   set_tests_properties(bench/sfrc_shpb/asks_for_a_specimen PROPERTIES LABELS bench
                        PASS_REGULAR_EXPRESSION "sfrc_shpb needs --specimen FILE")
+  add_test(NAME bench/neighbor_rebuild/asks_for_a_specimen
+           COMMAND sfrcdem_bench --workload neighbor_rebuild --json ${bench_work}/rebuild.json --quiet)
+  set_tests_properties(bench/neighbor_rebuild/asks_for_a_specimen PROPERTIES LABELS bench
+                       PASS_REGULAR_EXPRESSION "neighbor_rebuild needs --specimen FILE")
 endif()

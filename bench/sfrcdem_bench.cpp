@@ -11,6 +11,7 @@
 //   dense_frictional    (W3)
 //   sfrc_shpb           (W4; --specimen FILE, a saved study-size specimen; --config FILE, default
 //                        examples/configs/shpb_study_37x75.json)
+//   neighbor_rebuild    (--specimen FILE: the specimen's neighbour list rebuilt --steps times)
 //
 // Each run prints a human-readable summary and writes the same figures to FILE as JSON
 // (written to FILE.tmp first, then renamed, so a reader never sees half a file).
@@ -1072,6 +1073,51 @@ Report run(const Options& o) {
 
 }  // namespace w4
 
+namespace rebuild {
+
+std::size_t default_steps(std::size_t) { return 20; }
+
+/// The neighbour list of a saved specimen built --steps times, as the engine builds it (the
+/// clumps' own pebble pairs excluded, skin --skin or the engine's default 0.1 mean radius):
+/// the cost of one rebuild, the pairs and the cell edge the list chose (docs/performance.md §7).
+/// A "step" here is one rebuild.
+Report run(const Options& o) {
+  if (o.specimen.empty()) throw std::runtime_error("neighbor_rebuild needs --specimen FILE (a saved specimen.json)");
+  const auto setup_start = Clock::now();
+  const sfrcdem::specimen::Specimen s = sfrcdem::specimen::load_specimen(o.specimen);
+  const sfrcdem::core::ParticleStore& p = s.particles;
+  if (p.size() == 0) throw std::runtime_error("neighbor_rebuild: the specimen has no particles");
+  double radius_sum = 0.0, r_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) radius_sum += p.radius[i], r_max = std::max(r_max, p.radius[i]);
+  const double skin = o.skin.value_or(0.1 * radius_sum / static_cast<double>(p.size()));
+  sfrcdem::neighbor::VerletList list(skin);
+  auto same_body = [&](std::size_t a, std::size_t b) { return p.body[a] >= 0 && p.body[a] == p.body[b]; };
+  const int threads = static_cast<int>(o.threads);
+  list.build(p, same_body, threads);  // untimed: the first build also sizes the scratch
+  const double setup_s = seconds_between(setup_start, Clock::now());
+  const std::size_t steps = o.steps.value_or(default_steps(p.size()));
+  const auto start = Clock::now();
+  for (std::size_t k = 0; k < steps; ++k) list.build(p, same_body, threads);
+  const double loop_s = seconds_between(start, Clock::now());
+  Options on = o;
+  on.n = p.size();
+  Report r = common_report(on, {.workload = "neighbor_rebuild", .steps = steps, .loop_s = loop_s, .setup_s = setup_s,
+                                 .warmup_s = std::nullopt, .peak_rss = proc_status_bytes("VmHWM"), .marginal_rss = false,
+                                 .bytes = list.bytes(), .final_kinetic_energy = 0.0});
+  r.add("ms_per_rebuild", 1e3 * loop_s / static_cast<double>(steps), "ms");
+  r.add("pairs", list.pair_count());
+  r.add("skin_m", skin, "m");
+  r.add("cell_edge_m", list.cell_edge(), "m");
+  r.add("plain_cell_edge_m", 2.0 * r_max + skin, "m");
+  Report cfg;
+  cfg.add("specimen_file", o.specimen);
+  r.add("config", cfg);
+  r.add("build", build_info());
+  return r;
+}
+
+}  // namespace rebuild
+
 // ---- workload table -------------------------------------------------------------------------
 
 struct Workload {
@@ -1086,6 +1132,7 @@ const std::map<std::string, Workload>& workloads() {
       {"bonded_compression", {"W2", &w2::default_steps, &w2::run}},
       {"dense_frictional", {"W3", &w3::default_steps, &w3::run}},
       {"sfrc_shpb", {"W4", &w4::default_steps, &w4::run}},
+      {"neighbor_rebuild", {"—", &rebuild::default_steps, &rebuild::run}},
   };
   return table;
 }

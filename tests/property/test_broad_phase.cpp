@@ -61,6 +61,50 @@ TEST_CASE("Verlet list equals the brute-force pair set (500 random polydisperse 
   }
 }
 
+TEST_CASE("Verlet list with a few large particles: cells for the small ones, the brute-force pairs on any thread count") {
+  // A matrix of small balls with 0.5–5 % of balls 3–10× larger (an SFRC specimen's aggregate
+  // pebbles among matrix balls), ties in the radii, an exclusion rule, and enough particles for
+  // several chunks, so the large ones' pairs cross chunk and row boundaries.
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto excluded = [](std::size_t i, std::size_t j) { return (i + 3 * j) % 11 == 0; };
+  std::size_t large_pairs = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    CAPTURE(trial);
+    const std::size_t n = 2 + static_cast<std::size_t>(3000 * u(rng) * u(rng));
+    const double r = 1e-4, big = r * (3 + 7 * u(rng)), large_share = 0.005 + 0.045 * u(rng);
+    const double box = std::cbrt(static_cast<double>(n)) * r * (2.2 + 2 * u(rng));
+    core::ParticleStore p;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool large = u(rng) < large_share;
+      const double radius = large ? big * (0.6 + 0.4 * u(rng)) : (u(rng) < 0.3 ? r : r * (0.7 + 0.3 * u(rng)));
+      p.add_ball(ball(Vec3(box * u(rng), box * u(rng), box * u(rng)), radius, 2500, Vec3::Zero()));
+    }
+    const double skin = 0.2 * r * u(rng);
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> expected;
+    for (const auto& pair : brute_force_pairs(p, skin))
+      if (!excluded(pair.first, pair.second)) expected.push_back(pair);
+    double r_max = 0.0;
+    for (std::size_t i = 0; i < n; ++i) r_max = std::max(r_max, p.radius[i]);
+    std::vector<std::uint32_t> reference;
+    for (int threads : {1, 2, 4}) {
+      CAPTURE(threads);
+      neighbor::VerletList list(skin);
+      list.build(p, excluded, threads);
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> found;
+      for (std::uint32_t i = 0; i < p.size(); ++i)
+        for (std::uint32_t k = list.offsets()[i]; k < list.offsets()[i + 1]; ++k) found.push_back({i, list.neighbors()[k]});
+      CHECK(found == expected);  // the same pairs in the same order (rows ascending), no duplicate
+      if (threads == 1) reference = list.neighbors();
+      else CHECK(list.neighbors() == reference);
+      // With the large ones a small fraction the cells are sized for the small ones.
+      if (n > 400) CHECK(list.cell_edge() < 2 * r_max + skin);
+    }
+    for (const auto& [i, j] : expected) large_pairs += p.radius[i] > 2 * r || p.radius[j] > 2 * r;
+  }
+  CHECK(large_pairs > 1000);  // the large particles' search really ran
+}
+
 TEST_CASE("every touching pair is a contact at every step of a moving cloud (skin logic)") {
   std::mt19937_64 rng(99);
   std::uniform_real_distribution<double> u(0.0, 1.0);

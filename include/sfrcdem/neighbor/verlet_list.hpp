@@ -1,14 +1,24 @@
 #pragma once
 // Cell list + Verlet skin. The list holds every pair (i < j) whose surfaces are closer than
-// the skin, found by binning particles into cubic cells of edge ≥ 2·R_max + skin and
-// searching the 27 surrounding cells. It is rebuilt only when some particle has moved more
-// than half the skin since the last build, so between builds no pair can come into contact
-// unseen: each of the two has moved less than skin/2. Build cost is O(N) for a bounded size
-// ratio; the per-step cost is one squared-displacement test per particle.
+// the skin, found by binning particles into cubic cells and searching the cells around each.
+// It is rebuilt only when some particle has moved more than half the skin since the last
+// build, so between builds no pair can come into contact unseen: each of the two has moved
+// less than skin/2. The per-step cost is one squared-displacement test per particle.
+//
+// Cells are sized for the small particles, not for the largest: edge 2·r_c + skin, r_c chosen
+// among the radii's quantiles for the least search work (cell_for_search). A small particle
+// (2r + skin ≤ edge) searches the 27 cells around it for small partners; a large one (an SFRC
+// specimen's biggest aggregate pebbles, up to 6× the matrix balls) searches as many cells as
+// its reach r + R_max + skin needs, for every partner. In the study-size SFRC1 specimen a grid
+// of 2·R_max + skin (7.9 mm) holds ~250 particles a cell, so each tests ~6,700 candidates; at
+// 3.5 mm a small one tests ~570 and the rebuild is 3.7× faster (441 → 118 ms). With a narrow
+// size distribution (a granular packing) the plain grid is kept: every particle is small.
 //
 // The list is stored as compressed rows (row i: neighbours j > i, ascending), so a pair's
-// slot is found by a short scan of row i.
+// slot is found by a short scan of row i. The rows are the pair set in a fixed order: the
+// same for any grid, thread count or search order, so the grid's choice changes no result.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -78,7 +88,9 @@ class VerletList {
       }
       r_max = std::max(r_max, p.radius[i]);
     }
-    double cell = 2.0 * r_max + skin_;
+    const double volume = std::max(hi[0] - lo[0], 2 * r_max) * std::max(hi[1] - lo[1], 2 * r_max) *
+                          std::max(hi[2] - lo[2], 2 * r_max);
+    double cell = cell_for_search(p, r_max, static_cast<double>(n) / volume);
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(hi[k] - lo[k]) || !std::isfinite(cell) || !(cell > 0))
         throw SimulationError("neighbour list: the particles spread over more than 1e308 m, or a radius or the skin "
@@ -97,6 +109,7 @@ class VerletList {
       if (cells <= 2.0 * static_cast<double>(n) + 27.0) break;
       cell *= 1.26;
     }
+    cell_edge_ = cell;
     const std::size_t n_cells = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
     const double inv_cell = 1.0 / cell;
 
@@ -117,49 +130,91 @@ class VerletList {
       for (std::size_t i = 0; i < n; ++i) sorted_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
     }
 
+    // Small: 2r + skin ≤ cell, so a small pair is closer than one cell edge and lies in
+    // neighbouring cells. A large particle's partners lie within floor(reach/cell) + 1 cells.
+    auto is_small = [&](std::size_t i) { return 2.0 * p.radius[i] + skin_ <= cell; };
+    const double large_reach = r_max + skin_;
+
     // Each particle's row (its neighbours j > i, sorted) depends on nothing but the positions,
-    // so chunks of particles fill their rows in parallel and are joined in chunk order.
+    // so chunks of particles fill their rows in parallel and are joined in chunk order. A small
+    // particle finds its small partners j > i; a large one every partner j > i and the small
+    // ones j < i too, whose rows get them afterwards (`chunk_cross_`, few: large ones are rare).
     const std::size_t chunks = core::chunk_count(n);
-    if (chunk_rows_.size() < chunks) chunk_rows_.resize(chunks);
+    if (chunk_rows_.size() < chunks) chunk_rows_.resize(chunks), chunk_cross_.resize(chunks);
     core::for_each_chunk(chunks, threads, [&](std::size_t k) {
       std::vector<std::uint32_t>& out = chunk_rows_[k];
+      std::vector<std::array<std::uint32_t, 2>>& cross = chunk_cross_[k];
       out.clear();
+      cross.clear();
       std::vector<std::uint32_t> row;
       const core::ChunkRange r = core::chunk_range(k, n);
       for (std::size_t i = r.first; i < r.last; ++i) {
         const std::uint32_t ci = cell_of_[i];
         const long cx = ci % dims[0], cy = (ci / dims[0]) % dims[1], cz = ci / (dims[0] * dims[1]);
         const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+        const bool small = is_small(i);
+        const long w = small ? 1 : static_cast<long>(std::floor((ri + large_reach) / cell)) + 1;
         row.clear();
-        for (long dz = -1; dz <= 1; ++dz) {
-          const long zz = cz + dz;
-          if (zz < 0 || zz >= dims[2]) continue;
-          for (long dy = -1; dy <= 1; ++dy) {
-            const long yy = cy + dy;
-            if (yy < 0 || yy >= dims[1]) continue;
-            for (long dx = -1; dx <= 1; ++dx) {
-              const long xx = cx + dx;
-              if (xx < 0 || xx >= dims[0]) continue;
+        const long z0 = std::max(0L, cz - w), z1 = std::min(dims[2] - 1, cz + w);
+        const long y0 = std::max(0L, cy - w), y1 = std::min(dims[1] - 1, cy + w);
+        const long x0 = std::max(0L, cx - w), x1 = std::min(dims[0] - 1, cx + w);
+        for (long zz = z0; zz <= z1; ++zz)
+          for (long yy = y0; yy <= y1; ++yy)
+            for (long xx = x0; xx <= x1; ++xx) {
               const std::size_t c = static_cast<std::size_t>((zz * dims[1] + yy) * dims[0] + xx);
               for (std::uint32_t s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
                 const std::uint32_t j = sorted_[s];
-                if (j <= i) continue;
+                // Who finds a pair: the lower index when both are of one kind, else the large
+                // one. The kind is asked of the pairs within reach only (few of the candidates).
+                if (small ? j <= i : j == i) continue;
                 const double ddx = p.x[j] - xi, ddy = p.y[j] - yi, ddz = p.z[j] - zi;
                 const double reach = ri + p.radius[j] + skin_;
-                if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach && !excluded(i, j)) row.push_back(j);
+                if (!(ddx * ddx + ddy * ddy + ddz * ddz < reach * reach)) continue;
+                if (j > i) {
+                  if ((!small || is_small(j)) && !excluded(i, j)) row.push_back(j);
+                } else if (is_small(j) && !excluded(j, i)) {
+                  cross.push_back({j, static_cast<std::uint32_t>(i)});
+                }
               }
             }
-          }
-        }
         std::sort(row.begin(), row.end());
         out.insert(out.end(), row.begin(), row.end());
         offsets_[i + 1] = static_cast<std::uint32_t>(row.size());
       }
     });
+    std::size_t crossing = 0;
+    for (std::size_t k = 0; k < chunks; ++k) crossing += chunk_cross_[k].size();
+    if (crossing == 0) {
+      for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
+      neighbors_.resize(offsets_[n]);
+      core::for_each_chunk(chunks, threads, [&](std::size_t k) {
+        std::copy(chunk_rows_[k].begin(), chunk_rows_[k].end(), neighbors_.begin() + offsets_[core::chunk_range(k, n).first]);
+      });
+      return;
+    }
+    // Rows with pairs found by a large partner: each row is its own part, then those pairs,
+    // then sorted (the row's content fixes its order).
+    own_.assign(offsets_.begin() + 1, offsets_.end());
+    filled_ = own_;
+    for (std::size_t k = 0; k < chunks; ++k)
+      for (const auto& pair : chunk_cross_[k]) ++offsets_[pair[0] + 1];
     for (std::size_t i = 0; i < n; ++i) offsets_[i + 1] += offsets_[i];
     neighbors_.resize(offsets_[n]);
     core::for_each_chunk(chunks, threads, [&](std::size_t k) {
-      std::copy(chunk_rows_[k].begin(), chunk_rows_[k].end(), neighbors_.begin() + offsets_[core::chunk_range(k, n).first]);
+      const core::ChunkRange r = core::chunk_range(k, n);
+      auto from = chunk_rows_[k].begin();
+      for (std::size_t i = r.first; i < r.last; ++i) {
+        std::copy(from, from + own_[i], neighbors_.begin() + offsets_[i]);
+        from += own_[i];
+      }
+    });
+    for (std::size_t k = 0; k < chunks; ++k)
+      for (const auto& pair : chunk_cross_[k]) neighbors_[offsets_[pair[0]] + filled_[pair[0]]++] = pair[1];
+    core::for_each_chunk(chunks, threads, [&](std::size_t k) {
+      const core::ChunkRange r = core::chunk_range(k, n);
+      for (std::size_t i = r.first; i < r.last; ++i)
+        if (filled_[i] != own_[i])  // the row got crossing pairs
+          std::sort(neighbors_.begin() + offsets_[i], neighbors_.begin() + offsets_[i + 1]);
     });
   }
   template <class Excluded>
@@ -177,6 +232,8 @@ class VerletList {
   std::size_t particle_count() const { return built_size_ == std::numeric_limits<std::size_t>::max() ? 0 : built_size_; }
   std::size_t pair_count() const { return neighbors_.size(); }
   std::size_t builds() const { return builds_; }
+  /// The cell edge of the last build [m]: 2·R_max + skin, or smaller with large particles.
+  double cell_edge() const { return cell_edge_; }
   const std::vector<std::uint32_t>& offsets() const { return offsets_; }
   const std::vector<std::uint32_t>& neighbors() const { return neighbors_; }
 
@@ -191,19 +248,63 @@ class VerletList {
   std::size_t bytes() const {
     std::size_t rows = 0;
     for (const auto& r : chunk_rows_) rows += r.capacity();
+    for (const auto& c : chunk_cross_) rows += 2 * c.capacity();
     return (offsets_.capacity() + neighbors_.capacity() + cell_of_.capacity() + cell_start_.capacity() +
-            sorted_.capacity() + rows) * sizeof(std::uint32_t) +
+            sorted_.capacity() + own_.capacity() + filled_.capacity() + rows) * sizeof(std::uint32_t) +
            (x0_.capacity() + y0_.capacity() + z0_.capacity()) * sizeof(double);
   }
 
  private:
+  /// The cell edge 2·r_c + skin of the least search work: a particle visits (2w + 1)³ cells
+  /// (w = 1 when small, floor((r + R_max + skin)/h) + 1 when large) and tests the ρh³ particles
+  /// of each, ρ the particles per unit volume, so the work is Σ (2w + 1)³·(2 + ρh³), a cell visit
+  /// costing about two tests (measured on two SFRC specimens, 1,280 and 51,669 particles: the
+  /// edge this picks builds within 2 % of the fastest of eight edges tried). r_c is tried at the radii's quantiles 50 … 100 %; at 100 % (every
+  /// particle small) this is the plain grid of 2·R_max + skin.
+  /// The choice depends on the radii, the skin and the density, so it is kept while they stay
+  /// (the radii's sum and the density's octave as the key: any edge gives the same list, the
+  /// choice is about speed only).
+  double cell_for_search(const core::ParticleStore& p, double r_max, double density) {
+    const std::size_t n = p.size();
+    double radius_sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) radius_sum += p.radius[i];
+    if (!std::isfinite(radius_sum)) return std::numeric_limits<double>::quiet_NaN();  // build() says so
+    const std::array<double, 5> key{static_cast<double>(n), radius_sum, r_max, skin_, std::round(std::log2(density))};
+    if (key == cell_key_) return cell_choice_;
+    radii_.assign(p.radius.begin(), p.radius.begin() + n);
+    std::sort(radii_.begin(), radii_.end());
+    double best = 2.0 * r_max + skin_, best_cost = std::numeric_limits<double>::infinity();
+    for (const double q : {1.0, 0.99, 0.97, 0.95, 0.9, 0.8, 0.7, 0.5}) {
+      const double h = 2.0 * radii_[static_cast<std::size_t>(q * static_cast<double>(n - 1))] + skin_;
+      if (!(h > 0)) continue;
+      double visits = 0.0;
+      for (const double r : radii_) {
+        const double w = 2.0 * r + skin_ <= h ? 1.0 : std::floor((r + r_max + skin_) / h) + 1.0;
+        visits += (2 * w + 1) * (2 * w + 1) * (2 * w + 1);
+      }
+      const double cost = visits * (2.0 + density * h * h * h);
+      if (cost < 0.97 * best_cost) best = h, best_cost = cost;  // a smaller grid only for a clear gain
+    }
+    radii_ = {};
+    cell_key_ = key;
+    cell_choice_ = best;
+    return best;
+  }
+
   double skin_ = 0.0;
+  double cell_edge_ = 0.0;
+  std::array<double, 5> cell_key_{};  ///< (n, Σr, R_max, skin, log₂ρ rounded) of cell_choice_
+  double cell_choice_ = 0.0;
   std::size_t built_size_ = std::numeric_limits<std::size_t>::max();
   std::size_t builds_ = 0;
   std::vector<double> x0_, y0_, z0_;
   std::vector<std::uint32_t> offsets_, neighbors_;
   std::vector<std::uint32_t> cell_of_, cell_start_, sorted_;
   std::vector<std::vector<std::uint32_t>> chunk_rows_;  ///< per-chunk rows of the last build (scratch)
+  /// Per chunk: pairs (small j, large i), j < i, found by the large one for row j (scratch).
+  std::vector<std::vector<std::array<std::uint32_t, 2>>> chunk_cross_;
+  std::vector<std::uint32_t> own_, filled_;  ///< a row's own length, and filled so far (scratch)
+  std::vector<double> radii_;                ///< the radii sorted, for the quantiles (scratch)
 };
 
 }  // namespace sfrcdem::neighbor
