@@ -137,3 +137,12 @@ TEST_CASE("every touching pair is a contact at every step of a moving cloud (ski
   }
   CHECK(checked_pairs > 1000);
 }
+
+TEST_CASE("a non-finite radius stops the Verlet list with a message, not a list built around it") {
+  core::ParticleStore p;
+  p.add_ball(ball(Vec3(0, 0, 0), 1e-3, 2500, Vec3::Zero()));
+  p.add_ball(ball(Vec3(3e-3, 0, 0), 1e-3, 2500, Vec3::Zero()));
+  p.radius[1] = std::numeric_limits<double>::quiet_NaN();
+  neighbor::VerletList list(1e-4);
+  CHECK_THROWS_WITH_AS(list.build(p), doctest::Contains("a radius or the skin is not finite"), SimulationError);
+}
