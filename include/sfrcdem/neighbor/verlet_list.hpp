@@ -78,7 +78,7 @@ class VerletList {
     if (n == 0) return;
 
     double lo[3] = {p.x[0], p.y[0], p.z[0]}, hi[3] = {p.x[0], p.y[0], p.z[0]};
-    double r_max = 0.0;
+    double r_max = 0.0, radius_sum = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const double c[3] = {p.x[i], p.y[i], p.z[i]};
       for (int k = 0; k < 3; ++k) {
@@ -87,10 +87,11 @@ class VerletList {
         hi[k] = std::max(hi[k], c[k]);
       }
       r_max = std::max(r_max, p.radius[i]);
+      radius_sum += p.radius[i];
     }
     const double volume = std::max(hi[0] - lo[0], 2 * r_max) * std::max(hi[1] - lo[1], 2 * r_max) *
                           std::max(hi[2] - lo[2], 2 * r_max);
-    double cell = cell_for_search(p, r_max, static_cast<double>(n) / volume);
+    double cell = cell_for_search(p, r_max, radius_sum, static_cast<double>(n) / volume);
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(hi[k] - lo[k]) || !std::isfinite(cell) || !(cell > 0))
         throw SimulationError("neighbour list: the particles spread over more than 1e308 m, or a radius or the skin "
@@ -259,33 +260,31 @@ class VerletList {
   /// (w = 1 when small, floor((r + R_max + skin)/h) + 1 when large) and tests the ρh³ particles
   /// of each, ρ the particles per unit volume, so the work is Σ (2w + 1)³·(2 + ρh³), a cell visit
   /// costing about two tests (measured on two SFRC specimens, 1,280 and 51,669 particles: the
-  /// edge this picks builds within 2 % of the fastest of eight edges tried). r_c is tried at the radii's quantiles 50 … 100 %; at 100 % (every
-  /// particle small) this is the plain grid of 2·R_max + skin.
+  /// edge this picks builds within 2 % of the fastest of eight edges tried). r_c is tried at the
+  /// radii's quantiles 50 … 100 %; at 100 % (every particle small) this is the plain grid of
+  /// 2·R_max + skin.
   /// The choice depends on the radii, the skin and the density, so it is kept while they stay
   /// (the radii's sum and the density's octave as the key: any edge gives the same list, the
   /// choice is about speed only).
-  double cell_for_search(const core::ParticleStore& p, double r_max, double density) {
+  double cell_for_search(const core::ParticleStore& p, double r_max, double radius_sum, double density) {
     const std::size_t n = p.size();
-    double radius_sum = 0.0;
-    for (std::size_t i = 0; i < n; ++i) radius_sum += p.radius[i];
     if (!std::isfinite(radius_sum)) return std::numeric_limits<double>::quiet_NaN();  // build() says so
     const std::array<double, 5> key{static_cast<double>(n), radius_sum, r_max, skin_, std::round(std::log2(density))};
     if (key == cell_key_) return cell_choice_;
-    radii_.assign(p.radius.begin(), p.radius.begin() + n);
-    std::sort(radii_.begin(), radii_.end());
+    std::vector<double> radii(p.radius.begin(), p.radius.begin() + n);
+    std::sort(radii.begin(), radii.end());
     double best = 2.0 * r_max + skin_, best_cost = std::numeric_limits<double>::infinity();
     for (const double q : {1.0, 0.99, 0.97, 0.95, 0.9, 0.8, 0.7, 0.5}) {
-      const double h = 2.0 * radii_[static_cast<std::size_t>(q * static_cast<double>(n - 1))] + skin_;
+      const double h = 2.0 * radii[static_cast<std::size_t>(q * static_cast<double>(n - 1))] + skin_;
       if (!(h > 0)) continue;
       double visits = 0.0;
-      for (const double r : radii_) {
+      for (const double r : radii) {
         const double w = 2.0 * r + skin_ <= h ? 1.0 : std::floor((r + r_max + skin_) / h) + 1.0;
         visits += (2 * w + 1) * (2 * w + 1) * (2 * w + 1);
       }
       const double cost = visits * (2.0 + density * h * h * h);
       if (cost < 0.97 * best_cost) best = h, best_cost = cost;  // a smaller grid only for a clear gain
     }
-    radii_ = {};
     cell_key_ = key;
     cell_choice_ = best;
     return best;
@@ -304,7 +303,6 @@ class VerletList {
   /// Per chunk: pairs (small j, large i), j < i, found by the large one for row j (scratch).
   std::vector<std::vector<std::array<std::uint32_t, 2>>> chunk_cross_;
   std::vector<std::uint32_t> own_, filled_;  ///< a row's own length, and filled so far (scratch)
-  std::vector<double> radii_;                ///< the radii sorted, for the quantiles (scratch)
 };
 
 }  // namespace sfrcdem::neighbor
