@@ -465,10 +465,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     const std::size_t m = cl.size(), n_groups = tallies_.size(), chunks = core::chunk_count(m);
     const bool parallel = core::threads_used(options_.threads) > 1 && chunks > 1;
     // A bonded law fills `broken` on the step a bond breaks (one record per caller, reset after use).
-    auto evaluate = [&](std::size_t c, contact::EnergyTally* tally, ContactLoad& load,
-                        [[maybe_unused]] contact::BondBreak& broken) {
+    auto evaluate = [&](std::size_t c, const contact::ContactGeometry& g, contact::EnergyTally* tally,
+                        ContactLoad& load, [[maybe_unused]] contact::BondBreak& broken) {
       const std::uint32_t a = cl.i[c], b = cl.j[c];
-      const contact::ContactGeometry g = geometry(a, b, dt);
       const auto& prm = params[cl.params[c]];
       if (!L::keeps_contact(prm, g, cl.state[c])) {
         L::release(prm, g, cl.state[c], tally[cl.group[c]]);
@@ -514,15 +513,34 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     // Chunk blocks two tallies apart, so two threads never write one cache line.
     const std::size_t stride = n_groups + 2;
     chunk_tallies_.assign((parallel ? chunks : 1) * stride, contact::EnergyTally{});
+    // A bonded law takes the geometry of a block of contacts first, then their forces: the
+    // geometry's square root and division of one contact overlap another's instead of heading
+    // its long force chain (W2 +5 %). The linear law's short kernel loses more to the staging
+    // than it gains (W3 −9 % at 8), so it keeps one contact at a time. The geometry reads
+    // positions and velocities only, so the same bits either way.
+    constexpr std::size_t block = L::bonded ? 8 : 1;
+    auto for_each_block = [&](std::size_t first, std::size_t last, auto&& per_contact) {
+      if constexpr (block == 1) {
+        for (std::size_t c = first; c < last; ++c) per_contact(c, geometry(cl.i[c], cl.j[c], dt));
+        return;
+      }
+      std::array<contact::ContactGeometry, block> g;
+      for (std::size_t b0 = first; b0 < last; b0 += block) {
+        const std::size_t b1 = std::min(last, b0 + block);
+        for (std::size_t c = b0; c < b1; ++c) g[c - b0] = geometry(cl.i[c], cl.j[c], dt);
+        for (std::size_t c = b0; c < b1; ++c) per_contact(c, g[c - b0]);
+      }
+    };
     if (!parallel) {
       contact::BondBreak broken;
       for (std::size_t k = 0; k < chunks; ++k) {
         std::fill(chunk_tallies_.begin(), chunk_tallies_.end(), contact::EnergyTally{});
-        for (std::size_t c = k * core::kChunkSize; c < std::min(m, (k + 1) * core::kChunkSize); ++c) {
-          ContactLoad load;
-          apply(c, evaluate(c, chunk_tallies_.data(), load, broken), load, 0, p.size(), true, &broken);
-          broken.pending = false;
-        }
+        for_each_block(k * core::kChunkSize, std::min(m, (k + 1) * core::kChunkSize),
+                       [&](std::size_t c, const contact::ContactGeometry& g) {
+                         ContactLoad load;
+                         apply(c, evaluate(c, g, chunk_tallies_.data(), load, broken), load, 0, p.size(), true, &broken);
+                         broken.pending = false;
+                       });
         add_chunk_tally(chunk_tallies_.data());
       }
       clock_.lap(phase_times_, observe::PhaseTimes::forces, I);
@@ -534,10 +552,11 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         contact::EnergyTally* tally = chunk_tallies_.data() + k * stride;
         contact::BondBreak broken;
         chunk_breaks_[k].clear();
-        for (std::size_t c = k * core::kChunkSize; c < std::min(m, (k + 1) * core::kChunkSize); ++c) {
-          outcomes_[c] = evaluate(c, tally, loads_[c], broken);
-          if (broken.pending) chunk_breaks_[k].push_back(broken), broken.pending = false;
-        }
+        for_each_block(k * core::kChunkSize, std::min(m, (k + 1) * core::kChunkSize),
+                       [&](std::size_t c, const contact::ContactGeometry& g) {
+                         outcomes_[c] = evaluate(c, g, tally, loads_[c], broken);
+                         if (broken.pending) chunk_breaks_[k].push_back(broken), broken.pending = false;
+                       });
       });
       for (std::size_t k = 0; k < chunks; ++k) add_chunk_tally(chunk_tallies_.data() + k * stride);
       // The chunks' break records in chunk order: the cracked contacts' order.

@@ -18,11 +18,21 @@ namespace sfrcdem::contact {
 class FrameRotation {
  public:
   FrameRotation(const Vec3& n_old, const Vec3& n_new, double twist_angle) : n_(n_new) {
-    const Vec3 axis = n_old.cross(n_new);
-    s_ = axis.norm();        // sin of the tilt
-    c_ = n_old.dot(n_new);   // cos of the tilt
-    tilt_ = s_ > 1e-300;
-    if (tilt_) k_ = axis * (1.0 / s_);
+    // Rodrigues with the unnormalised axis a = n_old × n_new (|a| = sinθ): k·sinθ = a and
+    // k(1 − cosθ) = a·sinθ/(1 + cosθ), so no square root or division waits on the normals
+    // (they sit on every contact's dependency chain). Tilts beyond 90° (never a step's) take
+    // the unit axis.
+    a_ = n_old.cross(n_new);
+    c_ = n_old.dot(n_new);  // cos of the tilt
+    tilt_ = a_.x() != 0.0 || a_.y() != 0.0 || a_.z() != 0.0;
+    if (tilt_) {
+      if (c_ > 0.0) {
+        w_ = 1.0 / (1.0 + c_);
+      } else {
+        const double s = a_.norm();
+        w_ = (1.0 - c_) / (s * s);
+      }
+    }
     twist_ = twist_angle != 0.0;
     if (twist_) {
       // Per-step twists are tiny (~1e-4 rad): the series is exact to round-off below 1e-3 rad
@@ -36,15 +46,15 @@ class FrameRotation {
   /// `v` carried into the new plane.
   [[gnu::always_inline]] Vec3 apply(const Vec3& v) const {
     Vec3 r = v;
-    // Rodrigues: r cosθ + (k × r) sinθ + k (k·r)(1 − cosθ)
-    if (tilt_) r = r * c_ + k_.cross(r) * s_ + k_ * (k_.dot(r) * (1.0 - c_));
+    // Rodrigues: r cosθ + (k × r) sinθ + k (k·r)(1 − cosθ) = r cosθ + a × r + a (a·r) w
+    if (tilt_) r = r * c_ + a_.cross(r) + a_ * (a_.dot(r) * w_);
     if (twist_) r = r * ct_ + n_.cross(r) * st_ + n_ * (n_.dot(r) * (1.0 - ct_));
     return r - n_ * n_.dot(r);
   }
 
  private:
-  Vec3 n_, k_ = Vec3::Zero();
-  double s_ = 0.0, c_ = 1.0, ct_ = 1.0, st_ = 0.0;
+  Vec3 n_, a_ = Vec3::Zero();
+  double c_ = 1.0, w_ = 0.0, ct_ = 1.0, st_ = 0.0;  ///< w = (1 − cosθ)/sin²θ
   bool tilt_ = false, twist_ = false;
 };
 

@@ -168,18 +168,19 @@ struct LinearPart {
 
     Vec3 shear = shear_old - corr * s.ks * dd_s;
     const double limit = p.friction * fn;
-    const double magnitude = shear.norm();
-    s.slipping = magnitude > limit;
+    // Compared squared so the decision does not wait on a square root (both sides ≥ 0).
+    s.slipping = shear.squaredNorm() > limit * limit;
     double tally_slip_of_step = 0.0;
     if (s.slipping) {
-      shear *= magnitude > 0 ? limit / magnitude : 0.0;
+      shear *= limit / shear.norm();  // |Fs| > limit ≥ 0
       const Vec3 slip = corr * dd_s + (s.ks > 0 ? (shear - shear_old) / s.ks : Vec3::Zero().eval());
       tally_slip_of_step = -std::min(0.0, (0.5 * (shear + shear_old)).dot(slip));
       tally.slip += tally_slip_of_step;
     }
 
     double fd_n = -s.cn * dd_n / dt;
-    Vec3 fd_s = -s.cs * dd_s / dt;
+    // Most groups have no shear dashpot: skip its three divisions (a zero either way).
+    Vec3 fd_s = s.cs != 0.0 ? (-s.cs * dd_s / dt).eval() : Vec3::Zero().eval();
     const int mode = p.dashpot_mode;
     if ((mode == 1 || mode == 3) && fd_n + fn < 0.0) fd_n = -fn;
     if ((mode == 2 || mode == 3) && s.slipping) fd_s.setZero();
