@@ -329,8 +329,13 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   }
 
   contact::ContactGeometry geometry(std::uint32_t a, std::uint32_t b, double dt) const {
-    const Store& p = particles_;
     contact::ContactGeometry g;
+    fill_geometry(a, b, dt, g);
+    return g;
+  }
+  /// The same written in place (every field), so a block of contacts needs no copy.
+  void fill_geometry(std::uint32_t a, std::uint32_t b, double dt, contact::ContactGeometry& g) const {
+    const Store& p = particles_;
     const Vec3 xa = p.position(a), xb = p.position(b);
     const Vec3 d = xb - xa;
     const double dist = d.norm();
@@ -347,7 +352,6 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     g.twist_angle = 0.5 * h * (wa + wb).dot(g.normal);
     const double inv = p.inv_mass[a] + p.inv_mass[b];
     g.effective_mass = inv > 0 ? 1.0 / inv : 0.5 * (p.inertial_mass(a) + p.inertial_mass(b));
-    return g;
   }
 
   /// No particle can have moved more than the accumulated max|v|·dt since the last build; while
@@ -513,21 +517,16 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     // Chunk blocks two tallies apart, so two threads never write one cache line.
     const std::size_t stride = n_groups + 2;
     chunk_tallies_.assign((parallel ? chunks : 1) * stride, contact::EnergyTally{});
-    // A bonded law takes the geometry of a block of contacts first, then their forces: the
+    // The geometry of a block of contacts first, written in place, then their forces: the
     // geometry's square root and division of one contact overlap another's instead of heading
-    // its long force chain (W2 +5 %). The linear law's short kernel loses more to the staging
-    // than it gains (W3 −9 % at 8), so it keeps one contact at a time. The geometry reads
-    // positions and velocities only, so the same bits either way.
-    constexpr std::size_t block = L::bonded ? 8 : 1;
+    // its force's dependency chain (W2 +9 %, W3 level). The geometry reads positions and
+    // velocities only, so the same bits.
+    constexpr std::size_t block = 8;
     auto for_each_block = [&](std::size_t first, std::size_t last, auto&& per_contact) {
-      if constexpr (block == 1) {
-        for (std::size_t c = first; c < last; ++c) per_contact(c, geometry(cl.i[c], cl.j[c], dt));
-        return;
-      }
       std::array<contact::ContactGeometry, block> g;
       for (std::size_t b0 = first; b0 < last; b0 += block) {
         const std::size_t b1 = std::min(last, b0 + block);
-        for (std::size_t c = b0; c < b1; ++c) g[c - b0] = geometry(cl.i[c], cl.j[c], dt);
+        for (std::size_t c = b0; c < b1; ++c) fill_geometry(cl.i[c], cl.j[c], dt, g[c - b0]);
         for (std::size_t c = b0; c < b1; ++c) per_contact(c, g[c - b0]);
       }
     };

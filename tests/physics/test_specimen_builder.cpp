@@ -77,6 +77,26 @@ TEST_CASE("builder: the small SFRC specimen") {
     CHECK(1.0 - v_matrix / (V - v_agg - v_fiber) == sfrcdem::testing::approx(r.matrix_porosity.achieved).epsilon(1e-9));
   }
 
+  SUBCASE("matrix balls stored along a space-filling curve: array neighbours are space neighbours") {
+    // The packer places them in random order; the builder sorts them by Morton cell (edge 2·r_max)
+    // so a contact's two balls sit close in the particle arrays. Random order would put
+    // consecutive balls about half the specimen apart.
+    const Specimen& s = built();
+    const std::size_t first = s.matrix_begin(), n = s.particles.size() - first;
+    REQUIRE(n > 1000);
+    double step = 0.0, spread = 0.0;
+    Vec3 centroid = Vec3::Zero();
+    for (std::size_t i = first; i < s.particles.size(); ++i) centroid += s.particles.position(i) / static_cast<double>(n);
+    for (std::size_t i = first; i < s.particles.size(); ++i) {
+      spread += (s.particles.position(i) - centroid).norm() / static_cast<double>(n);
+      if (i > first) step += (s.particles.position(i) - s.particles.position(i - 1)).norm() / static_cast<double>(n - 1);
+    }
+    const double cell = 2.0 * s.spec.matrix.max_radius;
+    MESSAGE("mean step between consecutive matrix balls " << step << " m, cell " << cell << " m, spread " << spread << " m");
+    CHECK(step < 2.0 * cell);
+    CHECK(step < 0.3 * spread);  // two random balls: about 1.2 spreads apart
+  }
+
   SUBCASE("equilibrated, with a small locked-in stress") {
     const SpecimenReport& r = built().report;
     MESSAGE("ratio " << r.unbalanced_force_ratio << " after " << r.equilibration_steps << " steps, mean stress "

@@ -95,6 +95,7 @@
 #include "sfrcdem/specimen/specimen.hpp"
 #include "sfrcdem/specimen/specimen_spec.hpp"
 #include "sfrcdem/specimen/sphere_grid.hpp"
+#include "sfrcdem/specimen/spatial_order.hpp"
 #include "sfrcdem/specimen/sphere_union.hpp"
 #include "sfrcdem/specimen/static_packer.hpp"
 
@@ -517,6 +518,8 @@ class SpecimenBuilder {
       else kept.push_back(s);
     }
     matrix_ = std::move(kept);
+    // Neighbours close in the particle arrays for every test that follows (the same balls).
+    order_by_cell(matrix_, 2.0 * spec_.matrix.max_radius);
     stage("equilibration", t0);
   }
 
