@@ -64,7 +64,8 @@ TEST_CASE("ordering by cell is a stable permutation along the curve, and brings 
 
 TEST_CASE("ordering by cell refuses a non-finite centre and a non-positive cell") {
   std::vector<Sphere> balls{{Vec3(0, 0, 0), 1e-3}, {Vec3(std::nan(""), 0, 0), 1e-3}};
-  CHECK_THROWS_AS(specimen::order_by_cell(balls, 1e-3), SimulationError);
+  CHECK_THROWS_WITH_AS(specimen::order_by_cell(balls, 1e-3), "spatial order: ball 1 has a non-finite centre",
+                       SimulationError);
   std::vector<Sphere> ok{{Vec3(0, 0, 0), 1e-3}, {Vec3(1e-3, 0, 0), 1e-3}};
   CHECK_THROWS_AS(specimen::order_by_cell(ok, 0.0), InputError);
 }

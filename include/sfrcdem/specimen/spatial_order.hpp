@@ -5,9 +5,9 @@
 // cells, neighbours in all three directions sit close in the arrays (the study-size SHPB step
 // 6 % faster, bench/RESULTS.md §0.10). The balls themselves are unchanged, only their order.
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <string>
 #include <vector>
 
 #include "sfrcdem/core/error.hpp"
@@ -40,9 +40,10 @@ inline void order_by_cell(std::vector<Sphere>& balls, double cell) {
   require_positive("spatial order cell", cell);
   if (balls.size() < 2) return;
   Vec3 lo = balls[0].center, hi = balls[0].center;
-  for (const Sphere& s : balls) {
-    if (!s.center.allFinite()) throw SimulationError("spatial order: a ball centre is not finite");
-    lo = lo.cwiseMin(s.center), hi = hi.cwiseMax(s.center);
+  for (std::size_t n = 0; n < balls.size(); ++n) {
+    if (!balls[n].center.allFinite())
+      throw SimulationError("spatial order: ball " + std::to_string(n) + " has a non-finite centre");
+    lo = lo.cwiseMin(balls[n].center), hi = hi.cwiseMax(balls[n].center);
   }
   cell = std::max(cell, (hi - lo).maxCoeff() / 1023.0);
   std::vector<std::uint32_t> key(balls.size());
