@@ -1087,11 +1087,11 @@ Report run(const Options& o) {
   const sfrcdem::specimen::Specimen s = sfrcdem::specimen::load_specimen(o.specimen);
   const sfrcdem::core::ParticleStore& p = s.particles;
   if (p.size() == 0) throw std::runtime_error("neighbor_rebuild: the specimen has no particles");
-  double radius_sum = 0.0, r_max = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) radius_sum += p.radius[i], r_max = std::max(r_max, p.radius[i]);
-  const double skin = o.skin.value_or(0.1 * radius_sum / static_cast<double>(p.size()));
+  double r_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.radius[i]);
+  const double skin = o.skin.value_or(sfrcdem::neighbor::default_skin(p));
   sfrcdem::neighbor::VerletList list(skin);
-  auto same_body = [&](std::size_t a, std::size_t b) { return p.body[a] >= 0 && p.body[a] == p.body[b]; };
+  const auto same_body = sfrcdem::neighbor::same_clump(p);
   const int threads = static_cast<int>(o.threads);
   list.build(p, same_body, threads);  // untimed: the first build also sizes the scratch
   const double setup_s = seconds_between(setup_start, Clock::now());

@@ -371,15 +371,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     drift_bound_ = 0.0;
     if (steps_ > 1 && dt > 0) check_stability(dt);
     else particles_.check_finite();
-    if (options_.skin <= 0) {
-      double sum = 0.0;
-      for (std::size_t i = 0; i < particles_.size(); ++i) sum += particles_.radius[i];
-      options_.skin = particles_.size() ? 0.1 * sum / static_cast<double>(particles_.size()) : 0.0;
-    }
+    if (options_.skin <= 0) options_.skin = neighbor::default_skin(particles_);
     neighbors_.set_skin(options_.skin);
-    const Store& p = particles_;
-    neighbors_.build(p, [&](std::size_t a, std::size_t b) { return p.body[a] >= 0 && p.body[a] == p.body[b]; },
-                     core::threads_used(options_.threads));
+    neighbors_.build(particles_, neighbor::same_clump(particles_), core::threads_used(options_.threads));
     contacts_.reset_slots(neighbors_.pair_count());
     for_each_law([&]<std::size_t I>() {  // every contact has its own pair, so its own slot
       const auto& cl = contacts_.template list<I>();

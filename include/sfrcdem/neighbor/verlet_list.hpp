@@ -31,6 +31,18 @@
 
 namespace sfrcdem::neighbor {
 
+/// The skin an engine picks when none is given: a tenth of the mean radius [m] (0 for no particles).
+inline double default_skin(const core::ParticleStore& p) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) sum += p.radius[i];
+  return p.size() ? 0.1 * sum / static_cast<double>(p.size()) : 0.0;
+}
+
+/// The pairs the engine leaves out of the list: two pebbles of one rigid clump.
+inline auto same_clump(const core::ParticleStore& p) {
+  return [&p](std::size_t a, std::size_t b) { return p.body[a] >= 0 && p.body[a] == p.body[b]; };
+}
+
 using core::kNoSlot;
 
 class VerletList {
