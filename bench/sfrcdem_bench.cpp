@@ -451,6 +451,7 @@ class Probe {
   void apply(sfrcdem::core::ParticleStore&, double, double) { timeline_->stamp(M); }
   double work() const { return 0.0; }
   // A probe only stamps the clock: the other sfrcdem::Boundary hooks do nothing.
+  void set_threads(int) {}
   void prime(sfrcdem::core::ParticleStore&, double) {}
   void on_neighbor_rebuild(const sfrcdem::core::ParticleStore&, double) {}
   void add_stiffness(const sfrcdem::core::ParticleStore&, std::vector<double>&, std::vector<double>&) const {}
@@ -617,7 +618,7 @@ Report time_split(const Options& o, const Lattice& lat, std::size_t steps, doubl
     }
     const auto c0 = Clock::now();
     if (checked) {
-      volatile bool stale = sim.neighbors().needs_rebuild(sim.particles());
+      volatile bool stale = sim.neighbors().needs_rebuild(sim.particles(), static_cast<int>(o.threads));
       (void)stale;
     }
     const auto c1 = Clock::now();

@@ -92,12 +92,14 @@ concept ContactBoundary = requires(const B& cb, std::size_t particles, io::Binar
 /// A boundary adds forces to particles after the contact forces and reports the work it did.
 /// `prime` sets its forces before the first step; `on_neighbor_rebuild` refreshes its contact
 /// candidates; `add_stiffness` adds its contacts to the time-step estimate; `is_body_force`
-/// books its work as E_body (else E_boundary); `has_contacts` requires ContactBoundary too.
+/// books its work as E_body (else E_boundary); `has_contacts` requires ContactBoundary too;
+/// `set_threads`: threads of its per-particle passes (results must not depend on it).
 template <class B, class Store>
 concept Boundary = requires(B& b, const B& cb, Store& store, const Store& cstore, double t, double dt,
                             double skin, std::vector<double>& k, io::BinaryWriter& w, io::BinaryReader& r) {
   { B::is_body_force } -> std::convertible_to<bool>;
   { B::has_contacts } -> std::convertible_to<bool>;
+  { b.set_threads(1) };
   { b.prime(store, dt) };
   { b.apply(store, t, dt) };
   { cb.work() } -> std::convertible_to<double>;

@@ -179,6 +179,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     if (!(dt > 0) || !std::isfinite(dt)) throw InputError("time step must be > 0 and finite, got " + detail::format_value(dt));
     if (!ledger_started_) start(dt);
     integrator_.set_threads(core::threads_used(options_.threads));
+    std::apply([&](auto&... b) { (b.set_threads(core::threads_used(options_.threads)), ...); }, boundaries_);
     using Phase = observe::PhaseTimes::Phase;
     clock_.begin(options_.time_phases);
     integrator_.pre_force(particles_, dt);
@@ -362,9 +363,10 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         neighbors_.builds() > 0) {
       drift_bound_ += std::sqrt(integrator_.max_speed_squared()) * dt;
       if (drift_bound_ <= 0.5 * neighbors_.skin()) return false;
-      return neighbors_.needs_rebuild(particles_);  // the bound is loose: confirm with positions
+      // The bound is loose: confirm with positions.
+      return neighbors_.needs_rebuild(particles_, core::threads_used(options_.threads));
     }
-    return neighbors_.needs_rebuild(particles_);
+    return neighbors_.needs_rebuild(particles_, core::threads_used(options_.threads));
   }
 
   void rebuild(double dt) {

@@ -180,6 +180,50 @@ TEST_CASE("1, 2 and 4 threads give the same run, bit for bit (state, bonds, crac
   std::filesystem::remove(file);
 }
 
+TEST_CASE("a floor with thousands of contacts, gravity and the list check give the same bits on 1, 2 and 4 threads") {
+  // The wall's contact loop, gravity and the neighbour-list check run over particle chunks on
+  // several threads only above a few hundred candidates: a 60 x 60 layer of balls dropped on
+  // the floor, pressed into it and sliding (3,600 candidates over four chunks), takes them.
+  REQUIRE(core::threads_available());
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_floor_threads.bin";
+  std::string reference;
+  Vec3 reference_force = Vec3::Zero();
+  for (int threads : {1, 2, 4}) {
+    CAPTURE(threads);
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    core::ParticleStore store;
+    for (int i = 0; i < 60; ++i)
+      for (int j = 0; j < 60; ++j)
+        store.add_ball(ball(Vec3(1.02e-3 * i, 1.02e-3 * j, 0.497e-3 + 0.002e-3 * u(rng)), 0.5e-3, 2500,
+                            Vec3(0.1 * u(rng), 0.1 * u(rng), -0.1 + 0.05 * u(rng))));
+    contact::LinearParams lin;
+    lin.normal_stiffness = 20;  // soft: a contact lasts ~0.8 ms, the whole run
+    lin.shear_stiffness = 10;
+    lin.friction = 0.5;
+    lin.normal_damping_ratio = 0.3;
+    core::GroupTable<contact::Linear, contact::LinearParallelBond> table({"ball"});
+    table.set_unbonded<contact::Linear>(0, 0, lin);
+    Sim sim(std::move(store), std::move(table), integrator::CentralDifference{0.1}, boundary::Gravity{},
+            Floor(boundary::Plane{Vec3::Zero(), Vec3::UnitZ()}, lin, "floor"));
+    sim.options().threads = threads;
+    for (int s = 0; s < 300; ++s) sim.step(1e-6);
+    const auto& floor = sim.boundary<Floor>();
+    CHECK(floor.contact_count() > 2000);  // most of the layer presses on the floor
+    CHECK(sim.particles().size() > 3 * core::kChunkSize);
+    CHECK(sim.neighbors().builds() > 1);  // the list check ran and asked for a rebuild
+    CHECK(floor.force().z() < 0);        // the balls push the floor down
+    io::save_checkpoint(sim, file);
+    const std::string bytes = file_bytes(file);
+    if (threads == 1) reference = bytes, reference_force = floor.force();
+    else {
+      CHECK(bytes == reference);  // every column, the floor's contact states and tally, the energy
+      CHECK(floor.force() == reference_force);
+    }
+  }
+  std::filesystem::remove(file);
+}
+
 TEST_CASE("two runs of the same scene write the same checkpoint bytes (no uninitialised padding)") {
   const std::filesystem::path file = std::filesystem::temp_directory_path() / "sfrcdem_test_padding.bin";
   std::string first;

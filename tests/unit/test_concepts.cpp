@@ -49,6 +49,7 @@ struct BoundaryWithoutWork {
 /// The Boundary hooks every test boundary below shares; each adds the traits and the
 /// neighbour-rebuild hook itself, so that one of them can get exactly one thing wrong.
 struct CommonHooks {
+  void set_threads(int) {}
   void prime(Store&, double) {}
   void apply(Store&, double, double) {}
   double work() const { return 0.0; }
@@ -90,6 +91,22 @@ struct ContactsWithoutLoadCheck : ContactsWithoutTally {
 /// The same with the check: a boundary with contacts.
 struct ContactsWithLoadCheck : ContactsWithoutLoadCheck {
   void check_loaded(std::size_t, io::BinaryReader&) const {}
+};
+
+/// Every hook but set_threads: the engine could not hand it the run's thread count.
+struct WithoutThreadHook {
+  static constexpr bool is_body_force = false;
+  static constexpr bool has_contacts = false;
+  void prime(Store&, double) {}
+  void apply(Store&, double, double) {}
+  double work() const { return 0.0; }
+  void on_neighbor_rebuild(const Store&, double) {}
+  void add_stiffness(const Store&, std::vector<double>&, std::vector<double>&) const {}
+  template <class W>
+  void save(W&) const {}
+  template <class R>
+  void load(R&) {}
+  std::size_t bytes() const { return 0; }
 };
 
 /// Velocity Verlet without the clears_forces trait.
@@ -161,6 +178,7 @@ static_assert(!Boundary<ContactsWithoutTally, Store>);
 static_assert(!Boundary<ContactsWithoutLoadCheck, Store>);
 static_assert(Boundary<ContactsWithLoadCheck, Store>);
 static_assert(!Boundary<NoBodyForceTrait, Store>);
+static_assert(!Boundary<WithoutThreadHook, Store>);
 static_assert(!Integrator<VerletWithoutTrait, Store>);
 static_assert(!ContactLaw<LinearWithoutReferenceGap>);
 static_assert(ContactLaw<LinearWithReferenceGap>);

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "sfrcdem/core/parallel.hpp"
 #include "sfrcdem/core/particle_store.hpp"
 #include "sfrcdem/core/vec.hpp"
 
@@ -17,22 +18,45 @@ class Gravity {
     for (int k = 0; k < 3; ++k) require_finite("gravity.acceleration", g_[k]);
   }
 
+  /// Threads of the per-particle pass. It runs on the integrator's particle chunks, so each
+  /// thread adds to the force columns it drifts and kicks itself (a serial pass drew the other
+  /// thread's lines into its own cache every step, costly on cores without a shared cache).
+  void set_threads(int threads) { threads_ = threads; }
+
   void apply(core::ParticleStore& p, double /*t*/, double dt) {
-    double power = 0.0;
-    // One column at a time, and only the non-zero components (gravity is usually along z).
+    // One column at a time, and only the non-zero components (gravity is usually along z);
+    // the momentum per chunk, summed in chunk order: the same bits for any thread count.
     const double g[3] = {g_.x(), g_.y(), g_.z()};
     double* f[3] = {p.fx.data(), p.fy.data(), p.fz.data()};
     const double* v[3] = {p.vx.data(), p.vy.data(), p.vz.data()};
     const double* m = p.mass.data();
     const std::uint8_t* fixed = p.fixed.data();
-    for (int k = 0; k < 3; ++k) {
-      if (g[k] == 0.0) continue;
-      double momentum = 0.0;
-      for (std::size_t i = 0; i < p.size(); ++i) {
-        const double mi = fixed[i] ? 0.0 : m[i];
-        f[k][i] += mi * g[k];
-        momentum += mi * v[k][i];
+    const std::size_t n = p.size(), chunks = core::chunk_count(n);
+    chunk_momentum_.assign(3 * chunks, 0.0);
+    core::for_each_chunk(chunks, threads_, [&](std::size_t c) {
+      const core::ChunkRange r = core::chunk_range(c, n);
+      for (int k = 0; k < 3; ++k) {
+        if (g[k] == 0.0) continue;
+        // Local copies: a store through f[k] could otherwise alias the captured pointers,
+        // and the loop would not vectorise.
+        double* const fk = f[k];
+        const double* const vk = v[k];
+        const double* const mass = m;
+        const std::uint8_t* const fixed_flag = fixed;
+        const double gk = g[k];
+        double momentum = 0.0;
+        for (std::size_t i = r.first; i < r.last; ++i) {
+          const double mi = fixed_flag[i] ? 0.0 : mass[i];
+          fk[i] += mi * gk;
+          momentum += mi * vk[i];
+        }
+        chunk_momentum_[3 * c + k] = momentum;
       }
+    });
+    double power = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      double momentum = 0.0;
+      for (std::size_t c = 0; c < chunks; ++c) momentum += chunk_momentum_[3 * c + k];
       power += g[k] * momentum;
     }
     core::ClumpStore& c = p.clumps;
@@ -66,6 +90,8 @@ class Gravity {
  private:
   Vec3 g_;
   double work_ = 0.0;
+  int threads_ = 1;
+  std::vector<double> chunk_momentum_;  ///< per chunk and component (scratch)
 };
 
 }  // namespace sfrcdem::boundary

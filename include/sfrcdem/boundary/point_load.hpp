@@ -30,6 +30,7 @@ class PointLoads {
     loads_.push_back({i, force, moment, Vec3::Zero(), Vec3::Zero()});
   }
   void clear() { loads_.clear(); }
+  void set_threads(int) {}  // a few particles: serial
 
   void apply(core::ParticleStore& p, double /*t*/, double dt) {
     for (const Load& l : loads_) {

@@ -91,13 +91,15 @@ class Wall {
     tally_ = kept;
   }
 
+  /// Threads of the contact loop (WallContacts::load: same bits for any count).
+  void set_threads(int threads) { threads_ = threads; }
   void apply(core::ParticleStore& p, double /*t*/, double dt) {
     if (servo_enabled_) update_servo_velocity(dt);
     const Vec3 step = velocity_ * dt;
     shape_.translate(step);
     displacement_ += step;
     contacts_.follow(shape_, params_, p, step.norm());
-    const Vec3 total = contacts_.load(shape_, params_, p, velocity_, increment_scale_ * dt, dt, tally_);
+    const Vec3 total = contacts_.load(shape_, params_, p, velocity_, increment_scale_ * dt, dt, tally_, threads_);
     work_ -= 0.5 * (force_ + total).dot(step);
     force_ = total;
   }
@@ -164,6 +166,7 @@ class Wall {
   double increment_scale_ = 1.0;  ///< 0 while priming the initial forces
   contact::EnergyTally tally_;
   WallContacts<Law> contacts_;
+  int threads_ = 1;
 };
 
 template <ContactLaw Law>

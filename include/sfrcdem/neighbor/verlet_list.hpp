@@ -57,21 +57,28 @@ class VerletList {
 
   /// True when the list must be rebuilt (first use, a particle added, a particle moved more
   /// than skin/2, or a non-finite position, which the caller's finiteness check then names).
-  bool needs_rebuild(const core::ParticleStore& p) const {
+  /// `threads`: of the scan, over the integrator's particle chunks (each thread reads the
+  /// positions it has just drifted, so their cache lines stay on its core).
+  bool needs_rebuild(const core::ParticleStore& p, int threads = 1) const {
     if (built_size_ != p.size()) return true;
     const double limit = 0.25 * skin_ * skin_;
-    const std::size_t n = p.size();
+    const std::size_t n = p.size(), chunks = core::chunk_count(n);
     const double *x = p.x.data(), *y = p.y.data(), *z = p.z.data();
     const double *x0 = x0_.data(), *y0 = y0_.data(), *z0 = z0_.data();
-    // Max over the column (vectorises); the plain sum carries any NaN through to the test.
-    double worst = 0.0, sum = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      worst = d2 > worst ? d2 : worst;
-      sum += d2;
-    }
-    return !(worst <= limit) || sum != sum;
+    chunk_stale_.assign(chunks, 0);
+    core::for_each_chunk(chunks, threads, [&](std::size_t k) {
+      const core::ChunkRange r = core::chunk_range(k, n);
+      // Max over the column (vectorises); the plain sum carries any NaN through to the test.
+      double worst = 0.0, sum = 0.0;
+      for (std::size_t i = r.first; i < r.last; ++i) {
+        const double dx = x[i] - x0[i], dy = y[i] - y0[i], dz = z[i] - z0[i];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        worst = d2 > worst ? d2 : worst;
+        sum += d2;
+      }
+      chunk_stale_[k] = !(worst <= limit) || sum != sum;
+    });
+    return std::find(chunk_stale_.begin(), chunk_stale_.end(), 1) != chunk_stale_.end();
   }
 
   /// Rebuilds the list. `excluded(i, j)` removes pairs that can never be in contact (two
@@ -309,6 +316,7 @@ class VerletList {
   std::size_t built_size_ = std::numeric_limits<std::size_t>::max();
   std::size_t builds_ = 0;
   std::vector<double> x0_, y0_, z0_;
+  mutable std::vector<std::uint8_t> chunk_stale_;  ///< per chunk of the staleness scan (scratch)
   std::vector<std::uint32_t> offsets_, neighbors_;
   std::vector<std::uint32_t> cell_of_, cell_start_, sorted_;
   std::vector<std::vector<std::uint32_t>> chunk_rows_;  ///< per-chunk rows of the last build (scratch)

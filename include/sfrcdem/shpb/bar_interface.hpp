@@ -173,6 +173,8 @@ class BarInterface {
     if (attached_) bar_time_ = bar_->time() - dt;
   }
 
+  /// Threads of the contact loop (WallContacts::load: same bits for any count).
+  void set_threads(int threads) { threads_ = threads; }
   void apply(core::ParticleStore& p, double /*t*/, double dt) {
     if (!configured_)
       throw SimulationError(name_ + ": attach() the platen to a bar end before stepping the simulation");
@@ -197,7 +199,7 @@ class BarInterface {
     velocity_ = dt > 0 ? step / dt : 0.0;
     last_step_ = step;
     contacts_.follow(plane_, params_, p, std::abs(step));
-    const Vec3 total = contacts_.load(plane_, params_, p, axis_ * velocity_, increment_scale_ * dt, dt, tally_);
+    const Vec3 total = contacts_.load(plane_, params_, p, axis_ * velocity_, increment_scale_ * dt, dt, tally_, threads_);
     work_ -= 0.5 * (force_ + total).dot(axis_ * step);
     force_ = total;
     if (attached_) bar_->set_force(end_, axial_force(), mode_);
@@ -272,6 +274,7 @@ class BarInterface {
   double increment_scale_ = 1.0;
   contact::EnergyTally tally_;
   boundary::WallContacts<Law> contacts_;
+  int threads_ = 1;
 };
 
 }  // namespace sfrcdem::shpb
