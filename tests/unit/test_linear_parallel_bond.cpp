@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <random>
 #include <string>
 #include <utility>
 
@@ -644,4 +645,56 @@ TEST_CASE("parallel bond: linear_part_while_bonded other than 0 or 1 is refused 
   p.linear_part_while_bonded = 2;
   CHECK(sfrcdem::testing::contains(sfrcdem::testing::input_error_of([&] { p.validate("g."); }),
                                    "g.linear_part_while_bonded"));
+}
+
+TEST_CASE("bond limits decided on squares agree with the stresses' decision away from the limit itself") {
+  // bond_limit_passed skips the roots of |F̄s| and |M̄b|; it must say what comparing
+  // bond_stresses' σ̄ with σc (first) and τ̄ with τ̄c says. Random sections, strengths and loads
+  // scaled so that σ̄ and τ̄ fall on both sides of their limits, many within 1e-6 of them; the
+  // decisions may differ only where σ̄ or τ̄ is within round-off (1e-12) of its limit.
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), unit(0.0, 1.0);
+  auto direction = [&] { return Vec3(u(rng), u(rng), u(rng)).normalized(); };
+  int tension = 0, shear = 0, none = 0, near_limit = 0, compared = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const contact::SectionProperties b = contact::BondSection{1e-4 + 1e-3 * unit(rng)}.properties();
+    const auto st = contact::BondStrength::of(1e6 + 1e7 * unit(rng), 1e6 + 2e7 * unit(rng), 60.0 * unit(rng));
+    const double beta = unit(rng);
+    // Loads as stresses of the order of the strengths, then one of them rescaled to sit
+    // within ±1e-6 of its limit for a quarter of the cases.
+    const double fn = st.tensile * b.area * 3.0 * u(rng);
+    Vec3 fs = st.cohesion * b.area * 2.0 * unit(rng) * direction();
+    const double mt = st.cohesion * b.polar / b.radius * u(rng);
+    Vec3 mb = st.tensile * b.inertia / b.radius * 2.0 * unit(rng) * direction();
+    contact::BondStresses s = contact::bond_stresses(b, st, beta, fn, fs, mt, mb);
+    if (k % 4 == 1 && s.sigma - s.average_normal > 0) {  // σ̄ to σc (1 ± 1e-6) through |M̄b|
+      const double target = st.tensile * (1.0 + 1e-6 * u(rng));
+      mb *= std::max(0.0, target - s.average_normal) / (s.sigma - s.average_normal);
+    } else if (k % 4 == 3 && fs.norm() > 0) {  // τ̄ to τ̄c (1 ± 1e-6) through |F̄s|
+      const double twist = s.tau - fs.norm() / b.area;
+      fs *= std::max(0.0, s.shear_strength * (1.0 + 1e-6 * u(rng)) - twist) * b.area / fs.norm();
+    }
+    s = contact::bond_stresses(b, st, beta, fn, fs, mt, mb);
+    const BreakMode by_stresses = s.sigma > st.tensile         ? BreakMode::tension
+                                  : s.tau > s.shear_strength ? BreakMode::shear
+                                                             : BreakMode::none;
+    const BreakMode by_squares = contact::bond_limit_passed(b, st, beta, fn, fs, mt, mb);
+    const bool sigma_at_limit = std::abs(s.sigma - st.tensile) <= 1e-12 * st.tensile;
+    const bool tau_at_limit = std::abs(s.tau - s.shear_strength) <= 1e-12 * std::abs(s.shear_strength);
+    if (std::abs(s.sigma - st.tensile) < 1e-5 * st.tensile || std::abs(s.tau - s.shear_strength) < 1e-5 * std::abs(s.shear_strength))
+      ++near_limit;
+    if (sigma_at_limit || (by_stresses != BreakMode::tension && tau_at_limit)) continue;
+    ++compared;
+    CAPTURE(k);
+    CHECK(by_squares == by_stresses);
+    // The shear half alone, as the soft bond uses it.
+    CHECK(contact::bond_shear_passed(b, st, beta, fn, fs, mt) == (s.tau > s.shear_strength));
+    tension += by_stresses == BreakMode::tension, shear += by_stresses == BreakMode::shear, none += by_stresses == BreakMode::none;
+  }
+  // Every outcome occurs often, and many cases sit next to a limit.
+  CHECK(tension > 2000);
+  CHECK(shear > 2000);
+  CHECK(none > 2000);
+  CHECK(near_limit > 5000);
+  CHECK(compared > 19000);
 }

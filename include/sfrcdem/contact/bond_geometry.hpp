@@ -201,6 +201,41 @@ inline BondStresses bond_stresses(const SectionProperties& b, const BondStrength
 }
 
 namespace bond_detail {
+/// τ̄ > τ̄c on squares (bond_shear_passed), from 1/A, βR̄/I and σ_avg already at hand.
+inline bool shear_passed(double inv_area, double lever_bending, const BondStrength& strength, double average_normal,
+                         const Vec3& shear_force, double twisting_moment) {
+  const double e = strength.shear_strength(average_normal) - std::abs(twisting_moment) * (0.5 * lever_bending);
+  return e < 0.0 || shear_force.squaredNorm() * (inv_area * inv_area) > e * e;
+}
+}  // namespace bond_detail
+
+/// Whether τ̄ = |F̄s|/A + |M̄t|·βR̄/J passes τ̄c(σ_avg): the comparison of bond_stresses' τ̄ with
+/// its τ̄c, made on squares. τ̄ > τ̄c ⇔ |F̄s|/A > e with e = τ̄c − |M̄t|·βR̄/J, i.e. e < 0 or
+/// |F̄s|²/A² > e²: no square root for the bonds that hold (all but a few each step). The roots
+/// head the bond kernel's longest dependency chain (docs/performance.md §9); the decision is
+/// the same but for round-off at the limit itself.
+inline bool bond_shear_passed(const SectionProperties& b, const BondStrength& strength, double beta, double normal_force,
+                              const Vec3& shear_force, double twisting_moment) {
+  const double inv_area = 1.0 / b.area, lever_bending = beta * b.radius / b.inertia;
+  return bond_detail::shear_passed(inv_area, lever_bending, strength, -normal_force * inv_area, shear_force,
+                                   twisting_moment);
+}
+
+/// The limit a parallel bond's loads pass, tension first (a bond over both is a tension
+/// crack): bond_stresses' σ̄ > σc, else τ̄ > τ̄c, on squares as bond_shear_passed.
+/// σ̄ = σ_avg + |M̄b|·βR̄/I > σc ⇔ |M̄b|·βR̄/I > d with d = σc − σ_avg, i.e. d < 0 or |M̄b|²(βR̄/I)² > d².
+inline BreakMode bond_limit_passed(const SectionProperties& b, const BondStrength& strength, double beta,
+                                   double normal_force, const Vec3& shear_force, double twisting_moment,
+                                   const Vec3& bending_moment) {
+  const double inv_area = 1.0 / b.area, lever_bending = beta * b.radius / b.inertia;
+  const double average_normal = -normal_force * inv_area, d = strength.tensile - average_normal;
+  if (d < 0.0 || bending_moment.squaredNorm() * (lever_bending * lever_bending) > d * d) return BreakMode::tension;
+  if (bond_detail::shear_passed(inv_area, lever_bending, strength, average_normal, shear_force, twisting_moment))
+    return BreakMode::shear;
+  return BreakMode::none;
+}
+
+namespace bond_detail {
 /// ½·x²/k, or 0 for a spring of zero stiffness (which then carries nothing).
 inline double spring_energy(double x2, double k) { return k > 0.0 ? 0.5 * x2 / k : 0.0; }
 }  // namespace bond_detail

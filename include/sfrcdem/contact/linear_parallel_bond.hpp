@@ -320,17 +320,7 @@ struct LinearParallelBond {
     const Vec3 mb = mb_old - s.bond_kn * b.inertia * dth_b;
 
     const BondStrength st = strength(p, s);
-    const BondStresses str = bond_stresses(b, st, p.moment_contribution_factor, fn, fs, mt, mb);
-    BreakMode mode = BreakMode::none;
-    double exceeded = 0.0;
-    if (str.sigma > st.tensile) {  // tension first: a bond over both limits is a tension crack
-      mode = BreakMode::tension;
-      exceeded = st.tensile;
-    } else if (str.tau > str.shear_strength) {
-      mode = BreakMode::shear;
-      exceeded = str.shear_strength;
-    }
-
+    const BreakMode mode = bond_limit_passed(b, st, p.moment_contribution_factor, fn, fs, mt, mb);
     if (mode == BreakMode::none) {
       s.bond_normal_force = fn;
       s.bond_shear_force = fs;
@@ -340,7 +330,9 @@ struct LinearParallelBond {
     }
 
     // Break on this step: the bond returns nothing, so the work done on it this step is the
-    // trapezoid of its old force and zero.
+    // trapezoid of its old force and zero. The stresses (with their roots) for the record.
+    const BondStresses str = bond_stresses(b, st, p.moment_contribution_factor, fn, fs, mt, mb);
+    const double exceeded = mode == BreakMode::tension ? st.tensile : str.shear_strength;
     const double energy_old = bond_energy(s, fn_old, fs_old, mt_old, mb_old);
     const double work = -0.5 * (fn_old * n + fs_old).dot(dd) - 0.5 * (mt_old * n + mb_old).dot(dth);
     tally.broken += energy_old + work;

@@ -442,15 +442,13 @@ struct SoftBond {
     }
 
     const BondStrength st = strength(p);
-    const BondStresses str = bond_stresses(b, st, beta, fn, fs, mt, mb);
     BreakMode mode = BreakMode::none;
     double exceeded = 0.0;
     if (u_max > critical_elongation(p, s)) {  // tension first, as the parallel bond
       mode = brittle(p) ? BreakMode::tension : BreakMode::softening_exhausted;
       exceeded = brittle(p) ? st.tensile : p.softening_tensile_strength_factor * st.tensile;
-    } else if (str.tau > str.shear_strength) {
-      mode = BreakMode::shear;
-      exceeded = str.shear_strength;
+    } else if (bond_shear_passed(b, st, beta, fn, fs, mt)) {
+      mode = BreakMode::shear;  // exceeded: τ̄c, from the record's stresses below
     }
 
     s.linear.normal = n;
@@ -489,6 +487,8 @@ struct SoftBond {
     const Vec3 moment_kept = s.twisting_moment * n + s.bending_moment;
     const double work_kept = -0.5 * (force_old + force_kept).dot(dd) - 0.5 * (moment_old + moment_kept).dot(dth);
     tally.broken += energy_old + work_kept - energy_after - softening;
+    const BondStresses str = bond_stresses(b, st, beta, fn, fs, mt, mb);  // with roots: for the record
+    if (mode == BreakMode::shear) exceeded = str.shear_strength;
     broken = {.pending = true, .mode = mode, .sigma = str.sigma, .tau = str.tau, .strength = exceeded,
               .energy = energy_new - energy_after};
     s.status = mode == BreakMode::shear       ? BondStatus::broken_shear
