@@ -48,8 +48,7 @@ struct BoundaryWithoutWork {
 
 /// The Boundary hooks every test boundary below shares; each adds the traits and the
 /// neighbour-rebuild hook itself, so that one of them can get exactly one thing wrong.
-struct CommonHooks {
-  void set_threads(int) {}
+struct HooksButThreadCount {
   void prime(Store&, double) {}
   void apply(Store&, double, double) {}
   double work() const { return 0.0; }
@@ -59,6 +58,9 @@ struct CommonHooks {
   template <class R>
   void load(R&) {}
   std::size_t bytes() const { return 0; }
+};
+struct CommonHooks : HooksButThreadCount {
+  void set_threads(int) {}
 };
 /// A complete boundary without contacts.
 struct QuietBoundary : CommonHooks {
@@ -94,19 +96,10 @@ struct ContactsWithLoadCheck : ContactsWithoutLoadCheck {
 };
 
 /// Every hook but set_threads: the engine could not hand it the run's thread count.
-struct WithoutThreadHook {
+struct WithoutThreadHook : HooksButThreadCount {
   static constexpr bool is_body_force = false;
   static constexpr bool has_contacts = false;
-  void prime(Store&, double) {}
-  void apply(Store&, double, double) {}
-  double work() const { return 0.0; }
   void on_neighbor_rebuild(const Store&, double) {}
-  void add_stiffness(const Store&, std::vector<double>&, std::vector<double>&) const {}
-  template <class W>
-  void save(W&) const {}
-  template <class R>
-  void load(R&) {}
-  std::size_t bytes() const { return 0; }
 };
 
 /// Velocity Verlet without the clears_forces trait.
