@@ -8,7 +8,9 @@
 //   integrator.post_force.
 // Piece 1 of a ball–ball contact is the lower index, so results do not depend on the order
 // in which pairs are found; forces are added in contact order, which is deterministic.
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -269,10 +271,12 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::size_t bytes() const {
     std::size_t b = particles_.bytes() + neighbors_.bytes() + contacts_.bytes();
     std::apply([&](const auto&... w) { ((b += w.bytes()), ...); }, boundaries_);
-    b += loads_.capacity() * sizeof(ContactLoad) + outcomes_.capacity() + chunk_tallies_.capacity() * sizeof(contact::EnergyTally);
+    b += chunk_tallies_.capacity() * sizeof(contact::EnergyTally);
+    for (const auto& s : seams_) b += s.mark.capacity() * sizeof(std::uint32_t);
     for (const auto& f : found_) b += f.capacity() * sizeof(f[0]);
-    b += breaks_.capacity() * sizeof(contact::BondBreak);
-    for (const auto& k : chunk_breaks_) b += sizeof(k) + k.capacity() * sizeof(contact::BondBreak);
+    for (const auto& w : task_work_)
+      b += sizeof(w) + w.kept.capacity() * sizeof(KeptLoad) + w.removed.capacity() * sizeof(std::size_t) +
+           w.cracked.capacity() * sizeof(w.cracked[0]);
     return b;
   }
 
@@ -484,27 +488,27 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         if (broken.pending) return ContactOutcome::cracked;
       return ContactOutcome::acting;
     };
-    // Adds contact c's load to its particles that lie in [lo, hi); `book` also queues its
-    // removal or logs its crack from `broken` (one caller per contact does). Every path adds to
-    // a particle in contact order, so its sums are the same bits whichever range covers it.
-    auto apply = [&](std::size_t c, ContactOutcome outcome, const ContactLoad& load, std::size_t lo, std::size_t hi,
-                     bool book, [[maybe_unused]] const contact::BondBreak* broken) {
+    auto add_to_first = [&](std::uint32_t a, const ContactLoad& load) {
+      p.fx[a] -= load.force.x(), p.fy[a] -= load.force.y(), p.fz[a] -= load.force.z();
+      p.add_torque(a, load.torque_a);
+    };
+    auto add_to_second = [&](std::uint32_t b, const ContactLoad& load) {
+      p.fx[b] += load.force.x(), p.fy[b] += load.force.y(), p.fz[b] += load.force.z();
+      p.add_torque(b, load.torque_b);
+    };
+    // One thread's path: adds contact c's load to its particles at once, queues its removal or
+    // logs its crack from `broken`, all in contact order.
+    auto apply = [&](std::size_t c, ContactOutcome outcome, const ContactLoad& load,
+                     [[maybe_unused]] const contact::BondBreak& broken) {
       if (outcome == ContactOutcome::released) {
-        if (book) removals_.push_back(c);
+        removals_.push_back(c);
         return;
       }
       const std::uint32_t a = cl.i[c], b = cl.j[c];
       if constexpr (L::bonded)
-        if (book && outcome == ContactOutcome::cracked)
-          log_crack<L>(*broken, cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
-      if (a >= lo && a < hi) {
-        p.fx[a] -= load.force.x(), p.fy[a] -= load.force.y(), p.fz[a] -= load.force.z();
-        p.add_torque(a, load.torque_a);
-      }
-      if (b >= lo && b < hi) {
-        p.fx[b] += load.force.x(), p.fy[b] += load.force.y(), p.fz[b] += load.force.z();
-        p.add_torque(b, load.torque_b);
-      }
+        if (outcome == ContactOutcome::cracked) log_crack<L>(broken, cl.state[c], geometry(a, b, dt), a, b, cl.group[c]);
+      add_to_first(a, load);
+      add_to_second(b, load);
     };
     auto add_chunk_tally = [&](const contact::EnergyTally* tally) {
       for (std::size_t g = 0; g < n_groups; ++g) tallies_[g] += tally[g];
@@ -533,46 +537,71 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         for_each_block(k * core::kChunkSize, std::min(m, (k + 1) * core::kChunkSize),
                        [&](std::size_t c, const contact::ContactGeometry& g) {
                          ContactLoad load;
-                         apply(c, evaluate(c, g, chunk_tallies_.data(), load, broken), load, 0, p.size(), true, &broken);
+                         apply(c, evaluate(c, g, chunk_tallies_.data(), load, broken), load, broken);
                          broken.pending = false;
                        });
         add_chunk_tally(chunk_tallies_.data());
       }
       clock_.lap(phase_times_, observe::PhaseTimes::forces, I);
     } else {
-      loads_.resize(m);
-      outcomes_.resize(m);
-      chunk_breaks_.resize(chunks);
-      core::for_each_chunk(chunks, options_.threads, [&](std::size_t k) {
-        contact::EnergyTally* tally = chunk_tallies_.data() + k * stride;
-        contact::BondBreak broken;
-        chunk_breaks_[k].clear();
-        for_each_block(k * core::kChunkSize, std::min(m, (k + 1) * core::kChunkSize),
-                       [&](std::size_t c, const contact::ContactGeometry& g) {
-                         outcomes_[c] = evaluate(c, g, tally, loads_[c], broken);
-                         if (broken.pending) chunk_breaks_[k].push_back(broken), broken.pending = false;
-                       });
-      });
-      for (std::size_t k = 0; k < chunks; ++k) add_chunk_tally(chunk_tallies_.data() + k * stride);
-      // The chunks' break records in chunk order: the cracked contacts' order.
-      breaks_.clear();
-      for (std::size_t k = 0; k < chunks; ++k) breaks_.insert(breaks_.end(), chunk_breaks_[k].begin(), chunk_breaks_[k].end());
-      clock_.lap(phase_times_, observe::PhaseTimes::forces, I);
-      // Each thread adds to the particles of its own range (the range its integrator chunks
-      // cover), every contact in contact order: a particle's sums are the serial ones.
+      // Each thread takes the contact chunks that lie over its own particle range (the range its
+      // integrator chunks cover) and adds a contact's load to a particle at once when every
+      // contact of that particle is its own: those adds come in contact order, as on one thread.
+      // The particles that also have contacts on another thread (near the ranges' seams; many in
+      // an unsorted list) are marked whenever the list changes; the loads of their contacts are
+      // kept and added after the force pass by each particle's owner, again in contact order. So
+      // every particle's sums are the serial bits, and only the seams' loads go through memory.
       const std::size_t tasks = static_cast<std::size_t>(core::threads_used(options_.threads));
-      const std::size_t particle_chunks = core::chunk_count(p.size());
+      const std::size_t n = p.size();
+      Seams& seams = seams_[I];
+      // The split and the marks depend on the pairs alone: kept while the list is unchanged
+      // (a bonded specimen's list changes only when a bond breaks).
+      if (seams.revision != cl.revision() || seams.particles != n || seams.tasks != tasks) {
+        seams.revision = cl.revision(), seams.particles = n, seams.tasks = tasks;
+        mark_seams(cl, seams);
+      }
+      auto owned = [&](std::size_t t, std::uint32_t q) { return q >= seams.range[t] && q < seams.range[t + 1]; };
+      auto on_seam = [&](std::uint32_t q) { return seams.mark[q] == seams.stamp; };
+      task_work_.resize(tasks);
       core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
-        const std::size_t lo = particle_chunks * t / tasks * core::kChunkSize;
-        const std::size_t hi = particle_chunks * (t + 1) / tasks * core::kChunkSize;
-        std::size_t next_break = 0;  // thread 0 books, in contact order
-        for (std::size_t c = 0; c < m; ++c) {
-          const bool book = t == 0;
-          const contact::BondBreak* broken =
-              book && outcomes_[c] == ContactOutcome::cracked ? &breaks_[next_break++] : nullptr;
-          apply(c, outcomes_[c], loads_[c], lo, hi, book, broken);
+        TaskWork& work = task_work_[t];
+        work.kept.clear(), work.removed.clear(), work.cracked.clear();
+        contact::BondBreak broken;
+        for (std::size_t k = seams.chunk[t]; k < seams.chunk[t + 1]; ++k) {
+          contact::EnergyTally* tally = chunk_tallies_.data() + k * stride;
+          for_each_block(k * core::kChunkSize, std::min(m, (k + 1) * core::kChunkSize),
+                         [&](std::size_t c, const contact::ContactGeometry& g) {
+                           ContactLoad load;
+                           if (evaluate(c, g, tally, load, broken) == ContactOutcome::released) {
+                             work.removed.push_back(c);
+                             return;
+                           }
+                           if (broken.pending) work.cracked.push_back({c, broken}), broken.pending = false;
+                           const std::uint32_t a = cl.i[c], b = cl.j[c];
+                           const bool seam_a = on_seam(a), seam_b = on_seam(b);
+                           // Off the seams a particle is this thread's, with all its contacts here.
+                           if (!seam_a) add_to_first(a, load);
+                           if (!seam_b) add_to_second(b, load);
+                           if (seam_a || seam_b) work.kept.push_back({a, b, load});
+                         });
         }
       });
+      for (std::size_t k = 0; k < chunks; ++k) add_chunk_tally(chunk_tallies_.data() + k * stride);
+      clock_.lap(phase_times_, observe::PhaseTimes::forces, I);
+      core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
+        for (std::size_t u = 0; u < tasks; ++u)
+          for (const KeptLoad& kept : task_work_[u].kept) {
+            if (owned(t, kept.a) && on_seam(kept.a)) add_to_first(kept.a, kept.load);
+            if (owned(t, kept.b) && on_seam(kept.b)) add_to_second(kept.b, kept.load);
+          }
+      });
+      // Removals and cracks in contact order (the tasks' contact ranges follow one another).
+      for (std::size_t t = 0; t < tasks; ++t) {
+        removals_.insert(removals_.end(), task_work_[t].removed.begin(), task_work_[t].removed.end());
+        if constexpr (L::bonded)
+          for (const auto& [c, record] : task_work_[t].cracked)
+            log_crack<L>(record, cl.state[c], geometry(cl.i[c], cl.j[c], dt), cl.i[c], cl.j[c], cl.group[c]);
+      }
     }
     // Back to front, so indices still to be removed are not moved by an earlier swap.
     for (auto it = removals_.rbegin(); it != removals_.rend(); ++it) contacts_.template remove<I>(*it);
@@ -588,6 +617,38 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     }
     changed_[I] = false;
     clock_.lap(phase_times_, observe::PhaseTimes::scatter);
+  }
+
+  /// Which contact chunks each thread of the force pass takes, and which particles lie on a
+  /// seam: touched by a contact of another thread's chunks (law_forces, several threads).
+  struct Seams {
+    std::vector<std::size_t> range;  ///< particles of thread t: [range[t], range[t + 1]), its integrator chunks'
+    std::vector<std::size_t> chunk;  ///< contact chunks of thread t: [chunk[t], chunk[t + 1])
+    std::vector<std::uint32_t> mark;  ///< == stamp: the particle is on a seam (no clearing needed)
+    std::uint32_t stamp = 0;
+    std::uint64_t revision = 0;  ///< of the contact list the marks were made for
+    std::size_t particles = 0, tasks = 0;
+  };
+  template <class List>
+  void mark_seams(const List& cl, Seams& seams) {
+    const std::size_t tasks = seams.tasks, n = seams.particles, m = cl.size();
+    const std::size_t particle_chunks = core::chunk_count(n), chunks = core::chunk_count(m);
+    seams.range.resize(tasks + 1);
+    seams.chunk.resize(tasks + 1);
+    for (std::size_t t = 0; t <= tasks; ++t) seams.range[t] = std::min(n, particle_chunks * t / tasks * core::kChunkSize);
+    seams.chunk[0] = 0, seams.chunk[tasks] = chunks;
+    // An even split of the contact chunks: a thread's chunks lie over its own particles in a
+    // sorted list of even density, and the work stays balanced where the density is uneven
+    // (a split at the particle ranges' bounds left one thread a third more work in W4).
+    for (std::size_t t = 1; t < tasks; ++t) seams.chunk[t] = chunks * t / tasks;
+    if (++seams.stamp == 0) std::fill(seams.mark.begin(), seams.mark.end(), 0u), seams.stamp = 1;
+    seams.mark.resize(n, 0u);
+    core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
+      const std::size_t lo = seams.range[t], hi = seams.range[t + 1];
+      for (std::size_t c = seams.chunk[t] * core::kChunkSize; c < std::min(m, seams.chunk[t + 1] * core::kChunkSize); ++c)
+        for (const std::uint32_t q : {cl.i[c], cl.j[c]})
+          if (q < lo || q >= hi) std::atomic_ref<std::uint32_t>(seams.mark[q]).store(seams.stamp, std::memory_order_relaxed);
+    });
   }
 
   template <BondedContactLaw L>
@@ -620,10 +681,19 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   std::vector<std::size_t> removals_;
   // Scratch of the parallel loops (not state: never saved, any content on entry).
   std::vector<contact::EnergyTally> chunk_tallies_;
-  std::vector<ContactLoad> loads_;
-  std::vector<ContactOutcome> outcomes_;
-  std::vector<std::vector<contact::BondBreak>> chunk_breaks_;  ///< per contact chunk, in contact order
-  std::vector<contact::BondBreak> breaks_;                     ///< the chunks' records joined
+  /// A contact's load kept for the particles on a seam (added after the force pass).
+  struct KeptLoad {
+    std::uint32_t a, b;
+    ContactLoad load;
+  };
+  /// What one thread's contacts left for after the force pass, each list in contact order.
+  struct TaskWork {
+    std::vector<KeptLoad> kept;
+    std::vector<std::size_t> removed;
+    std::vector<std::pair<std::size_t, contact::BondBreak>> cracked;
+  };
+  std::vector<TaskWork> task_work_;
+  std::array<Seams, law_count> seams_;  ///< per law
   std::vector<std::vector<std::array<std::uint32_t, 3>>> found_;
   SimulationOptions options_;
   observe::CrackLog cracks_;

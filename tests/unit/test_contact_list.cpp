@@ -92,3 +92,33 @@ TEST_CASE("contact list: the state arrays hold at most a quarter more than their
   CHECK(over == 0);
   CHECK(worst <= 20000 / 4 + 64);
 }
+
+TEST_CASE("contact list: the revision changes with every change of the pairs and with nothing else") {
+  // The force pass keeps its thread split while the revision stays (simulation.hpp, Seams):
+  // a change of the pairs that kept the revision would leave it adding to the wrong particles.
+  List l, other;
+  std::set<std::uint64_t> seen{l.revision(), other.revision()};
+  CHECK(seen.size() == 2);  // two lists never share a revision
+  auto changed = [&] { return seen.insert(l.revision()).second; };
+  for (std::uint32_t a = 0; a < 40; ++a) {
+    l.add(40 - a, 41 + a, 0, 0, 0, contact::LinearState{});
+    CHECK(changed());
+  }
+  const std::uint64_t r = l.revision();
+  l.reserve(200);
+  l.state[3].normal_force = 1.0;  // a state is not a pair
+  CHECK(l.revision() == r);
+  CHECK(l.out_of_order() > 0);
+  CHECK(l.descends(5));
+  l.sort_by_pair([](std::size_t) {});
+  CHECK(changed());
+  l.swap_remove(7);
+  CHECK(changed());
+  l.swap_remove(l.size() - 1);
+  CHECK(changed());
+  l.i[0] = 0;  // a direct write, then the recount its callers must make
+  l.recount();
+  CHECK(changed());
+  other = l;  // a copy holds the same pairs, so it may keep the revision
+  CHECK(other.revision() == l.revision());
+}

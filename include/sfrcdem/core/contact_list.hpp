@@ -3,12 +3,19 @@
 // parameter set, the slot of the pair in the neighbour list, and the law's history state.
 // Each law's force loop runs over its own list, so every loop is homogeneous.
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
 #include "sfrcdem/core/neighbor_slot.hpp"
 
 namespace sfrcdem::core {
+
+/// A number no contact list has had since the program started (ContactList::revision).
+inline std::uint64_t next_contact_list_revision() {
+  static std::atomic<std::uint64_t> last{0};
+  return last.fetch_add(1, std::memory_order_relaxed) + 1;
+}
 
 /// `Law` is a ContactLaw (concepts.hpp); the engine that composes the lists checks it, so core
 /// stays below the contact laws.
@@ -31,6 +38,7 @@ struct ContactList {
     i.push_back(a), j.push_back(b), group.push_back(g), params.push_back(p), pair.push_back(slot);
     state.push_back(s);
     out_of_order_ += descends(size() - 1) ? 1 : 0;
+    revision_ = next_contact_list_revision();
     return i.size() - 1;
   }
 
@@ -51,6 +59,7 @@ struct ContactList {
     }
     i.pop_back(), j.pop_back(), group.pop_back(), params.pop_back(), pair.pop_back(), state.pop_back();
     out_of_order_ = out_of_order_ - before + descends(c) + descends(c + 1);
+    revision_ = next_contact_list_revision();
     return last;
   }
 
@@ -60,7 +69,13 @@ struct ContactList {
   void recount() {
     out_of_order_ = 0;
     for (std::size_t c = 1; c < size(); ++c) out_of_order_ += descends(c) ? 1 : 0;
+    revision_ = next_contact_list_revision();
   }
+
+  /// Changes whenever the pairs (i, j) may have changed: add, swap_remove, sort_by_pair and
+  /// recount (which a caller writing the arrays directly must call) take a value no list has had,
+  /// so what is derived from the pairs can be kept while it stays the same.
+  std::uint64_t revision() const { return revision_; }
 
   /// Puts the contacts in (i, j) order, the order of the particles (pairs are unique, so the
   /// order is one whatever the sort); calls moved(new index) for every contact that moved.
@@ -78,6 +93,7 @@ struct ContactList {
     };
     permute(i), permute(j), permute(group), permute(params), permute(pair), permute(state);
     out_of_order_ = 0;
+    revision_ = next_contact_list_revision();
     for (std::size_t c = 0; c < m; ++c)
       if (order[c] != c) moved(c);
   }
@@ -95,6 +111,7 @@ struct ContactList {
 
  private:
   std::size_t out_of_order_ = 0;
+  std::uint64_t revision_ = next_contact_list_revision();
 };
 
 }  // namespace sfrcdem::core
