@@ -544,8 +544,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       }
       clock_.lap(phase_times_, observe::PhaseTimes::forces, I);
     } else {
-      // Each thread takes the contact chunks that lie over its own particle range (the range its
-      // integrator chunks cover) and adds a contact's load to a particle at once when every
+      // Each thread takes an even share of the contact chunks, owns the particles its contacts
+      // start from (mark_seams), and adds a contact's load to a particle at once when every
       // contact of that particle is its own: those adds come in contact order, as on one thread.
       // The particles that also have contacts on another thread (near the ranges' seams; many in
       // an unsorted list) are marked whenever the list changes; the loads of their contacts are
@@ -622,7 +622,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   /// Which contact chunks each thread of the force pass takes, and which particles lie on a
   /// seam: touched by a contact of another thread's chunks (law_forces, several threads).
   struct Seams {
-    std::vector<std::size_t> range;  ///< particles of thread t: [range[t], range[t + 1]), its integrator chunks'
+    std::vector<std::size_t> range;  ///< particles of thread t: [range[t], range[t + 1])
     std::vector<std::size_t> chunk;  ///< contact chunks of thread t: [chunk[t], chunk[t + 1])
     std::vector<std::uint32_t> mark;  ///< == stamp: the particle is on a seam (no clearing needed)
     std::uint32_t stamp = 0;
@@ -632,15 +632,20 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
   template <class List>
   void mark_seams(const List& cl, Seams& seams) {
     const std::size_t tasks = seams.tasks, n = seams.particles, m = cl.size();
-    const std::size_t particle_chunks = core::chunk_count(n), chunks = core::chunk_count(m);
+    const std::size_t chunks = core::chunk_count(m);
     seams.range.resize(tasks + 1);
     seams.chunk.resize(tasks + 1);
-    for (std::size_t t = 0; t <= tasks; ++t) seams.range[t] = std::min(n, particle_chunks * t / tasks * core::kChunkSize);
+    // An even split of the contact chunks keeps the work balanced however unevenly the contacts
+    // spread over the particles (a split at the integrator's particle bounds left one thread more
+    // work in W4). Each thread owns the particles from the first piece of its first contact on:
+    // in a sorted list, the particles its contacts start from, so the seams stay thin.
+    seams.range[0] = 0, seams.range[tasks] = n;
     seams.chunk[0] = 0, seams.chunk[tasks] = chunks;
-    // An even split of the contact chunks: a thread's chunks lie over its own particles in a
-    // sorted list of even density, and the work stays balanced where the density is uneven
-    // (a split at the particle ranges' bounds left one thread a third more work in W4).
-    for (std::size_t t = 1; t < tasks; ++t) seams.chunk[t] = chunks * t / tasks;
+    for (std::size_t t = 1; t < tasks; ++t) {
+      seams.chunk[t] = chunks * t / tasks;
+      const std::size_t first = seams.chunk[t] * core::kChunkSize;
+      seams.range[t] = std::max(seams.range[t - 1], first < m ? std::min<std::size_t>(n, cl.i[first]) : n);
+    }
     if (++seams.stamp == 0) std::fill(seams.mark.begin(), seams.mark.end(), 0u), seams.stamp = 1;
     seams.mark.resize(n, 0u);
     core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
