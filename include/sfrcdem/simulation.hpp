@@ -560,8 +560,6 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
         seams.revision = cl.revision(), seams.particles = n, seams.tasks = tasks;
         mark_seams(cl, seams);
       }
-      auto owned = [&](std::size_t t, std::uint32_t q) { return q >= seams.range[t] && q < seams.range[t + 1]; };
-      auto on_seam = [&](std::uint32_t q) { return seams.mark[q] == seams.stamp; };
       task_work_.resize(tasks);
       core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
         TaskWork& work = task_work_[t];
@@ -578,7 +576,7 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
                            }
                            if (broken.pending) work.cracked.push_back({c, broken}), broken.pending = false;
                            const std::uint32_t a = cl.i[c], b = cl.j[c];
-                           const bool seam_a = on_seam(a), seam_b = on_seam(b);
+                           const bool seam_a = seams.on_seam(a), seam_b = seams.on_seam(b);
                            // Off the seams a particle is this thread's, with all its contacts here.
                            if (!seam_a) add_to_first(a, load);
                            if (!seam_b) add_to_second(b, load);
@@ -591,8 +589,8 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
       core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
         for (std::size_t u = 0; u < tasks; ++u)
           for (const KeptLoad& kept : task_work_[u].kept) {
-            if (owned(t, kept.a) && on_seam(kept.a)) add_to_first(kept.a, kept.load);
-            if (owned(t, kept.b) && on_seam(kept.b)) add_to_second(kept.b, kept.load);
+            if (seams.owns(t, kept.a) && seams.on_seam(kept.a)) add_to_first(kept.a, kept.load);
+            if (seams.owns(t, kept.b) && seams.on_seam(kept.b)) add_to_second(kept.b, kept.load);
           }
       });
       // Removals and cracks in contact order (the tasks' contact ranges follow one another).
@@ -628,6 +626,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     std::uint32_t stamp = 0;
     std::uint64_t revision = 0;  ///< of the contact list the marks were made for
     std::size_t particles = 0, tasks = 0;
+
+    bool owns(std::size_t t, std::uint32_t q) const { return q >= range[t] && q < range[t + 1]; }
+    bool on_seam(std::uint32_t q) const { return mark[q] == stamp; }
   };
   template <class List>
   void mark_seams(const List& cl, Seams& seams) {
@@ -649,10 +650,9 @@ class Simulation<ContactLaws<Laws...>, Integ, Boundaries...> {
     if (++seams.stamp == 0) std::fill(seams.mark.begin(), seams.mark.end(), 0u), seams.stamp = 1;
     seams.mark.resize(n, 0u);
     core::for_each_chunk(tasks, options_.threads, [&](std::size_t t) {
-      const std::size_t lo = seams.range[t], hi = seams.range[t + 1];
       for (std::size_t c = seams.chunk[t] * core::kChunkSize; c < std::min(m, seams.chunk[t + 1] * core::kChunkSize); ++c)
         for (const std::uint32_t q : {cl.i[c], cl.j[c]})
-          if (q < lo || q >= hi) std::atomic_ref<std::uint32_t>(seams.mark[q]).store(seams.stamp, std::memory_order_relaxed);
+          if (!seams.owns(t, q)) std::atomic_ref<std::uint32_t>(seams.mark[q]).store(seams.stamp, std::memory_order_relaxed);
     });
   }
 
