@@ -211,3 +211,63 @@ TEST_CASE("a rotation step that cannot be solved names the clump") {
   CHECK(message.find("clump 0 (pebbles 1 to 5") != std::string::npos);
   CHECK(message.find("did not converge") != std::string::npos);
 }
+
+TEST_CASE("local damping does not spin a long rod about its own axis") {
+  // A straight fibre of 30 balls (r = 0.5 mm): its moment of inertia about its own axis is about
+  // 5(r/L)² = 1/700 of the others. A couple perpendicular to the rod (normal forces at its two
+  // ends, as in a packing) has no part along the axis, so no damping of it may spin the rod
+  // about the axis: damping per space-frame component did (a share of the large couple landed on
+  // the light axis; dense packings spun fibres up to ~1,700 m/s), damping per principal axis does
+  // not. Checked over random orientations and couples turning about the rod: the spin about the
+  // axis stays at round-off of the rocking, damping takes energy out, and the rod rocks slower than
+  // undamped (with per-space damping the rod spun about its axis, 13× faster than undamped).
+  const double r = 0.5e-3, density = 7800.0;
+  std::vector<core::Pebble> rod;
+  for (int i = 0; i < 30; ++i) rod.push_back({Vec3(2 * r * (i - 14.5), 0, 0), r});
+  const core::ClumpTemplate t = core::make_clump_template(rod, density);
+  // The rod's own axis: the principal axis of the least moment, in space.
+  auto rod_axis = [](const core::RigidBody& b) {
+    int k = 0;
+    b.principal_inertia.minCoeff(&k);
+    return (b.orientation * Vec3::Unit(k)).eval();
+  };
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss;
+  for (int trial = 0; trial < 8; ++trial) {
+    const Quat q0 = Quat(gauss(rng), gauss(rng), gauss(rng), gauss(rng)).normalized();
+    auto rocking_after = [&](double alpha, double& worst_spin_share, double& damping_energy) {
+      core::ParticleStore p;
+      p.add_clump(t, Vec3::Zero(), q0, 0);
+      const double dt = 1e-6, force = 1e-3;  // 1 mN on each end
+      worst_spin_share = 0.0, damping_energy = 0.0;
+      std::mt19937_64 steps_rng(100 + trial);  // the same couples with and without damping
+      std::uniform_real_distribution<double> turns(0.0, 1.0);
+      for (int s = 0; s < 2000; ++s) {
+        // The couple turns about the rod from step to step (its contacts change), so the rocking
+        // and the couple are not parallel and their components' signs differ.
+        const Vec3 axis = rod_axis(p.clumps.body[0]);
+        const Vec3 e1 = axis.unitOrthogonal(), e2 = axis.cross(e1);
+        const double turn = 2.0 * std::numbers::pi * turns(steps_rng);
+        const Vec3 across = std::cos(turn) * e1 + std::sin(turn) * e2;
+        for (std::size_t i = 0; i < p.size(); ++i) p.fx[i] = p.fy[i] = p.fz[i] = 0.0;
+        p.fx[0] = -force * across.x(), p.fy[0] = -force * across.y(), p.fz[0] = -force * across.z();
+        p.fx[29] = force * across.x(), p.fy[29] = force * across.y(), p.fz[29] = force * across.z();
+        damping_energy += integrator::clump_motion::damped_kick(p, dt, alpha);
+        integrator::clump_motion::drift(p, dt);
+        const Vec3 w = p.clumps.body[0].angular_velocity;
+        worst_spin_share = std::max(worst_spin_share, std::abs(w.dot(rod_axis(p.clumps.body[0]))) / w.norm());
+      }
+      return p.clumps.body[0].angular_velocity.norm();
+    };
+    double spin_damped = 0, spin_free = 0, damping = 0, damping_free = 0;
+    const double damped = rocking_after(0.7, spin_damped, damping);
+    const double free = rocking_after(0.0, spin_free, damping_free);
+    CAPTURE(trial);
+    MESSAGE("rod: spin share damped ", spin_damped, ", undamped ", spin_free, "; rocking ", damped, " against ", free,
+            " rad/s undamped");
+    CHECK(spin_damped < 1e-6);
+    CHECK(spin_free < 1e-6);
+    CHECK(damping > 0.0);
+    CHECK(damped < free);
+  }
+}

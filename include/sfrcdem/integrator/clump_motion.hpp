@@ -102,9 +102,13 @@ inline void drift(core::ParticleStore& p, double dt) {
   place_pebbles(p, true);
 }
 
-/// v^{n+½} = v^{n−½} + dt(F + F_d)/m; L^{n+½} = L^{n−½} + dt(M + M_d); q^{n+1}. Local damping per
-/// space-frame component (PFC), with v̂ = v^{n−½} + ½dt F/m and ω̂ likewise. Returns the
-/// damping energy of the step.
+/// v^{n+½} = v^{n−½} + dt(F + F_d)/m; L^{n+½} = L^{n−½} + dt(M + M_d); q^{n+1}. Local damping (PFC)
+/// of the force per space-frame component with v̂ = v^{n−½} + ½dt F/m, of the moment per principal
+/// axis with ω̂ likewise. Per principal axis because a clump's moments of inertia can differ by
+/// orders (a straight fibre's about its own axis is ~5(r/L)² of the others): a damping moment
+/// per space component has a share along the light axis of the large moments about the others,
+/// unbounded by the time step there (fibres in a dense packing were spun up to ~1,700 m/s).
+/// Returns the damping energy of the step.
 inline double damped_kick(core::ParticleStore& p, double dt, double alpha) {
   gather_loads(p);
   core::ClumpStore& c = p.clumps;
@@ -117,12 +121,16 @@ inline double damped_kick(core::ParticleStore& p, double dt, double alpha) {
     }
     const Vec3 f = c.force[b], m = c.moment[b];
     const Vec3 v_hat = rb.velocity + 0.5 * dt * f / rb.mass;
-    const Vec3 w_hat = rb.angular_velocity + 0.5 * dt * (rb.inverse_inertia_space() * m);
-    Vec3 fd, md;
+    const Quat to_body = rb.orientation.conjugate();
+    const Vec3 m_body = to_body * m;
+    const Vec3 w_hat_body = to_body * rb.angular_velocity + 0.5 * dt * m_body.cwiseQuotient(rb.principal_inertia);
+    auto sign = [](double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); };
+    Vec3 fd, md_body;
     for (int k = 0; k < 3; ++k) {
-      fd[k] = -alpha * std::abs(f[k]) * (v_hat[k] > 0 ? 1.0 : (v_hat[k] < 0 ? -1.0 : 0.0));
-      md[k] = -alpha * std::abs(m[k]) * (w_hat[k] > 0 ? 1.0 : (w_hat[k] < 0 ? -1.0 : 0.0));
+      fd[k] = -alpha * std::abs(f[k]) * sign(v_hat[k]);
+      md_body[k] = -alpha * std::abs(m_body[k]) * sign(w_hat_body[k]);
     }
+    const Vec3 md = rb.orientation * md_body;
     rb.velocity += dt * (f + fd) / rb.mass;
     rotate_naming_failure(c, b, [&] { leapfrog_rotate(rb, m + md, dt); });
     dissipated -= (fd.dot(rb.velocity) + md.dot(rb.angular_velocity)) * dt;
