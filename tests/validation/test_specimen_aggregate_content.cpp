@@ -1,16 +1,17 @@
 // The study's specimen at a realistic coarse-aggregate content (issue 9, item 4), from the
 // configs of the SFRC0–3 compression runs (examples/configs/specimen_study_37x75_sfrc*.json:
-// the study's 4.75/6.35/9.5 mm gradation in the 37 mm × 75 mm mould). Random sequential placement
-// stalls near 0.33 there (docs/specimen.md §5), so these configs place the aggregates at 0.6 ×
-// size and grow them (aggregate.placement_scale), with per-pebble contact margins between the
-// aggregates: 40 % is reached with and without 3 % of 30 mm fibres (before the per-pebble margins
-// the growth among those fibres jammed near 37 %). The SFRC0 config is built whole at 0.40, the
-// 3 % mix whole at 0.40 with a looser matrix (porosity 0.53: at the common 0.47, and at 0.49 and
-// 0.51, its matrix jams among the fibres and does not reach equilibrium), and its inclusions alone
-// at 0.40 (steps 1-3, the quick check).
+// the study's 4.75/6.35/9.5 mm gradation in the 37 mm × 75 mm mould, 40 % aggregate). Random
+// sequential placement stalls near 0.33 there (docs/specimen.md §5), so these configs place the
+// aggregates at 0.6 × size and grow them (aggregate.placement_scale), with per-pebble contact
+// margins between the aggregates: 40 % is reached with and without 3 % of 30 mm fibres. The
+// matrix is packed to one locked-in stress inside a wide porosity window, so each mix's matrix
+// takes the density it jams at around its inclusions (one porosity for all four left the fibre-free
+// mixes loose or the 3 % mix jammed at 10–32 MPa). The SFRC0 and SFRC3 configs are built whole,
+// and the 3 % mix's inclusions alone (steps 1-3, the quick check).
 // Checked: aggregate fraction within 0.2 points of the target, fibre fraction within one fibre, porosity
-// within its tolerance, no aggregate polyhedra intersecting, no fibre or matrix ball centre inside
-// an aggregate, equilibrium reached. Several minutes per build: label 'validation'.
+// within its window, the packing's locked-in stress on the target, no aggregate polyhedra
+// intersecting, no fibre or matrix ball centre inside an aggregate, equilibrium reached. Several
+// minutes per build: label 'validation'.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -21,6 +22,7 @@
 #include <string>
 
 #include "sfrcdem/specimen/builder.hpp"
+#include "support/approx.hpp"
 
 using namespace sfrcdem;
 using namespace sfrcdem::specimen;
@@ -37,12 +39,11 @@ SpecimenSpec study_config(const std::string& name) {
   return spec_from_json(io::Json::parse(text.str()));
 }
 
-void check_study_specimen(const std::string& config, double fiber_fraction, double aggregate_fraction,
-                          double porosity = -1.0) {
-  SpecimenSpec spec = study_config(config);
+SpecimenReport check_study_specimen(const std::string& config, double fiber_fraction) {
+  const SpecimenSpec spec = study_config(config);
   REQUIRE(spec.fiber.volume_fraction == fiber_fraction);
-  spec.aggregate.volume_fraction = aggregate_fraction;
-  if (porosity > 0) spec.matrix.target_porosity = porosity;
+  const double aggregate_fraction = spec.aggregate.volume_fraction;
+  REQUIRE(aggregate_fraction >= 0.40);
   const Specimen s = build_specimen(spec);
   const SpecimenReport& r = s.report;
   MESSAGE(config << ": aggregates " << r.aggregate_volume_fraction.achieved << " (" << r.aggregate_shape.count
@@ -59,20 +60,19 @@ void check_study_specimen(const std::string& config, double fiber_fraction, doub
   CHECK(r.matrix_balls_inside_aggregates == 0);
   CHECK(r.equilibrium_reached);
   CHECK(r.max_overlap_ratio <= r.overlap_tolerance);
+  // The matrix jammed at its stress, not held at the porosity window's edge.
+  CHECK_FALSE(r.porosity_window_reached);
+  return r;
 }
 
 }  // namespace
 
-TEST_CASE("study specimen: 40 % aggregate in the 37 mm x 75 mm mould, no fibres (SFRC0 at 0.40)") {
-  check_study_specimen("specimen_study_37x75_sfrc0.json", 0.0, 0.40);
-}
-
 TEST_CASE("study specimen: 40 % aggregate grown around 3 % of 30 mm fibres (SFRC3 at 0.40, steps 1-3)") {
   // The inclusions of the 3 % mix at 0.40 (templates, fibres first, aggregates placed at 0.6 ×
   // size and grown, settled); the whole build is the next case.
-  SpecimenSpec spec = study_config("specimen_study_37x75_sfrc3.json");
+  const SpecimenSpec spec = study_config("specimen_study_37x75_sfrc3.json");
   REQUIRE(spec.fiber.volume_fraction == 0.03);
-  spec.aggregate.volume_fraction = 0.40;
+  REQUIRE(spec.aggregate.volume_fraction == 0.40);
   SpecimenBuilder b(spec);
   b.prepare_templates();
   b.place_fibers();
@@ -108,11 +108,20 @@ TEST_CASE("study specimen: 40 % aggregate grown around 3 % of 30 mm fibres (SFRC
   CHECK(b.report().fibers_deleted == 0);
 }
 
-TEST_CASE("study specimen: 40 % aggregate and 3 % of 30 mm fibres built whole, matrix porosity 0.53 (SFRC3 at 0.40)") {
-  // Around 40 % aggregate and 3 % fibres the matrix at the common porosity target (0.47) jams:
-  // the packing ends at the edge of its porosity window with 10-32 MPa and balls pressed into the
-  // fibres by up to 0.44 r, and the DEM run that follows is unstable (docs/specimen.md §5). With
-  // room for the matrix (0.53) it packs at 1.2 MPa and reaches equilibrium. The configs of the
-  // calibrated SFRC0-3 runs stay at 0.36 and 0.47 (one matrix for the four mixes).
-  check_study_specimen("specimen_study_37x75_sfrc3.json", 0.03, 0.40, 0.53);
+TEST_CASE("study specimen: 40 % aggregate with 0 and 3 % of 30 mm fibres built whole, one matrix stress (SFRC0, SFRC3)") {
+  // At one porosity for all mixes the 3 % matrix jammed at 10-32 MPa with balls pressed 0.44 r into
+  // the fibres (0.47-0.51) or the fibre-free matrix stayed loose, bonded by gap tolerance alone
+  // (0.53; docs/specimen.md §5). Packed to one stress, both reach equilibrium, each at its own
+  // porosity, and their matrices carry the same locked-in stress.
+  const SpecimenReport plain = check_study_specimen("specimen_study_37x75_sfrc0.json", 0.0);
+  const SpecimenReport fibred = check_study_specimen("specimen_study_37x75_sfrc3.json", 0.03);
+  MESSAGE("porosity SFRC0 " << plain.matrix_porosity.achieved << ", SFRC3 " << fibred.matrix_porosity.achieved
+                            << "; matrix coordination " << plain.matrix_coordination_number << ", "
+                            << fibred.matrix_coordination_number);
+  // The servo holds each packing within 25 % of one stress; the DEM run to equilibrium moves it
+  // a little. One matrix state: the two locked-in stresses within 25 % of each other.
+  CHECK(plain.mean_stress > 0);
+  CHECK(fibred.mean_stress == testing::rel(plain.mean_stress, 0.25));
+  // The fibres' surfaces keep the matrix looser next to them (the wall effect): more porosity.
+  CHECK(fibred.matrix_porosity.achieved > plain.matrix_porosity.achieved);
 }
