@@ -220,7 +220,7 @@ TEST_CASE("local damping does not spin a long rod about its own axis") {
   // the light axis; dense packings spun fibres up to ~1,700 m/s), damping per principal axis does
   // not. Checked over random orientations and couples turning about the rod: the spin about the
   // axis stays at round-off of the rocking, damping takes energy out, and the rod rocks slower than
-  // undamped (with per-space damping the rod spun about its axis, 13× faster than undamped).
+  // undamped (with per-space damping the rod spun about its axis and rocked up to 13× faster).
   const double r = 0.5e-3, density = 7800.0;
   std::vector<core::Pebble> rod;
   for (int i = 0; i < 30; ++i) rod.push_back({Vec3(2 * r * (i - 14.5), 0, 0), r});
