@@ -1,7 +1,8 @@
 // The derived measurements of a specimen (observe/fragments.hpp, contact_census.hpp,
 // fiber_stress.hpp, damage_section.hpp; lab/specimen_outputs.hpp), each against what must hold
 // if it measures what it says:
-//   * an intact specimen is one fragment but for the bodies its builder left without a bond, and
+//   * an intact specimen has the pieces its bond list joins (one, but for the bodies its builder left
+//     without a bond and the odd island of a few bodies bonded to each other only), and
 //     a specimen without bonds is as many fragments as it has bodies (clumps counted once);
 //   * an unloaded specimen keeps every contact: its residual-contact ratio is 1, core included;
 //   * a fibre bond pulled apart carries tension equal to the force its ball feels, over πr²;
@@ -11,6 +12,7 @@
 //     bond once; an intact specimen has no damage.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -66,6 +68,37 @@ std::size_t unbonded_clumps(const specimen::Specimen& s) {
   return n;
 }
 
+struct BondPieces {
+  std::size_t count = 0, largest = 0, single = 0;
+};
+
+/// The connected pieces of a specimen's bodies through its bond list (clumps as one body).
+BondPieces bond_pieces(const specimen::Specimen& s) {
+  const auto& c = s.particles.clumps;
+  std::vector<std::size_t> owner(s.particles.size());
+  for (std::size_t i = 0; i < owner.size(); ++i) owner[i] = c.size() + i;
+  for (std::size_t b = 0; b < c.size(); ++b)
+    for (std::uint32_t k = 0; k < c.pebble_count[b]; ++k) owner[c.first_pebble[b] + k] = b;
+  std::vector<std::size_t> root(c.size() + s.particles.size());
+  for (std::size_t k = 0; k < root.size(); ++k) root[k] = k;
+  auto find = [&](std::size_t x) {
+    while (root[x] != x) x = root[x] = root[root[x]];
+    return x;
+  };
+  for (const auto& bond : s.bonds) root[find(owner[bond.a])] = find(owner[bond.b]);
+  std::vector<std::size_t> size(root.size(), 0);
+  std::set<std::size_t> bodies(owner.begin(), owner.end());
+  for (std::size_t body : bodies) ++size[find(body)];
+  BondPieces out;
+  for (std::size_t n : size) {
+    if (n == 0) continue;
+    ++out.count;
+    out.largest = std::max(out.largest, n);
+    out.single += n == 1;
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("fragments: an intact specimen is one piece, a specimen without bonds one piece per body") {
@@ -75,11 +108,18 @@ TEST_CASE("fragments: an intact specimen is one piece, a specimen without bonds 
   auto intact = specimen::make_simulation(s, io::calibrated_group_table(), integrator::CentralDifference(0.7));
   const observe::FragmentCensus f = observe::fragments(intact);
   const std::size_t loose = unbonded_free_balls(s) + unbonded_clumps(s);
-  MESSAGE("bodies ", f.bodies, ", fragments ", f.count(), ", bodies without a bond ", loose);
+  // The pieces counted independently: bodies joined through the specimen's bond list (union-find
+  // over its own records). Besides the bodies without a bond, a packing bonded by gap tolerance
+  // can hold a few bodies bonded to each other only (an island), so this, not "1 + loose", is
+  // what an intact specimen's census must give.
+  const BondPieces pieces = bond_pieces(s);
+  MESSAGE("bodies ", f.bodies, ", fragments ", f.count(), ", bodies without a bond ", loose, ", pieces by the bond list ",
+          pieces.count, " (largest ", pieces.largest, ", single bodies ", pieces.single, ")");
   CHECK(f.bodies == bodies_of(s));
-  CHECK(f.count() == 1 + loose);
-  CHECK(f.count_up_to(1) == loose);
-  CHECK(f.fragments.front().bodies == f.bodies - loose);
+  CHECK(f.count() == pieces.count);
+  CHECK(f.count_up_to(1) == pieces.single);
+  CHECK(pieces.single >= loose);
+  CHECK(f.fragments.front().bodies == pieces.largest);
   CHECK(f.largest_mass_fraction() > 0.99);
   CHECK(f.largest_mass_fraction() <= 1.0);
   double mass = 0.0;
