@@ -9,9 +9,10 @@
 // mixes loose or the 3 % mix jammed at 10–32 MPa). The SFRC0 and SFRC3 configs are built whole,
 // and the 3 % mix's inclusions alone (steps 1-3, the quick check).
 // Checked: aggregate fraction within 0.2 points of the target, fibre fraction within one fibre, porosity
-// within its window, the packing's locked-in stress on the target, no aggregate polyhedra
-// intersecting, no fibre or matrix ball centre inside an aggregate, equilibrium reached. Several
-// minutes per build: label 'validation'.
+// within its window and not held at its edge, no aggregate polyhedra intersecting, no fibre or
+// matrix ball centre inside an aggregate, equilibrium reached; between the two whole builds, the
+// locked-in stresses within 25 % of each other and the 3 % mix the more porous. Several minutes
+// per build: label 'validation'.
 #include <doctest/doctest.h>
 
 #include <algorithm>
