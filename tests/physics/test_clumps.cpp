@@ -28,6 +28,13 @@ core::ClumpTemplate asymmetric_clump(std::mt19937_64& rng, double scale = 1e-3) 
   return core::make_clump_template(pebbles, 2600.0);
 }
 
+/// A straight rod of n touching balls of radius r along x, centred on the origin.
+core::ClumpTemplate straight_rod(int n, double r, double density) {
+  std::vector<core::Pebble> pebbles;
+  for (int i = 0; i < n; ++i) pebbles.push_back({Vec3(2 * r * (i - 0.5 * (n - 1)), 0, 0), r});
+  return core::make_clump_template(pebbles, density);
+}
+
 }  // namespace
 
 TEST_CASE("a torque-free clump in the engine conserves angular momentum and energy") {
@@ -158,9 +165,7 @@ TEST_CASE("the critical step of a long rigid rod does not fall with its length")
   const double r = 0.5e-3, k = 1e6, density = 7800.0;
   const double m_ball = density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   for (int n : {3, 10, 30}) {
-    std::vector<core::Pebble> pebbles;
-    for (int i = 0; i < n; ++i) pebbles.push_back({Vec3(2 * r * (i - 0.5 * (n - 1)), 0, 0), r});
-    const core::ClumpTemplate t = core::make_clump_template(pebbles, density);
+    const core::ClumpTemplate t = straight_rod(n, r, density);
     core::ParticleStore store;
     store.add_clump(t, Vec3(0, 0, 2 * r), Quat::Identity(), 0);
     for (int i = 0; i < n; ++i) {
@@ -222,9 +227,7 @@ TEST_CASE("local damping does not spin a long rod about its own axis") {
   // axis stays at round-off of the rocking, damping takes energy out, and the rod rocks slower than
   // undamped (with per-space damping the rod spun about its axis and rocked up to 13× faster).
   const double r = 0.5e-3, density = 7800.0;
-  std::vector<core::Pebble> rod;
-  for (int i = 0; i < 30; ++i) rod.push_back({Vec3(2 * r * (i - 14.5), 0, 0), r});
-  const core::ClumpTemplate t = core::make_clump_template(rod, density);
+  const core::ClumpTemplate t = straight_rod(30, r, density);
   // The rod's own axis: the principal axis of the least moment, in space.
   auto rod_axis = [](const core::RigidBody& b) {
     int k = 0;
