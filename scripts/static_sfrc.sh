@@ -5,8 +5,9 @@
 # the comparison table and figures (scripts/static_sfrc_report.py -> docs/static_sfrc.md).
 # Resumable: a specimen or a test whose results.json exists is not run again, and a test stopped
 # midway resumes from its checkpoint. Hours on one core;
-# the mixes run JOBS at a time (default 2); MIXES picks some of them (default "0 1 2 3"); the report
-# covers the mixes finished so far. Usage: [MIXES="1 2"] bash scripts/static_sfrc.sh [OUT] [JOBS]
+# the mixes run JOBS at a time (default 2), each test on THREADS threads (default 1; the same bits
+# for any count); MIXES picks some of them (default "0 1 2 3"); the report covers the mixes
+# finished so far. Usage: [MIXES="1 2"] [THREADS=2] bash scripts/static_sfrc.sh [OUT] [JOBS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/static_sfrc}
@@ -37,7 +38,8 @@ PY
     # A checkpoint every 10 min; an interrupted test (SIGTERM, or a killed job) goes on from it.
     local resume=()
     [ -f "$dir/compression/checkpoint.bin" ] && resume=(--resume)
-    "$bin/compression" "$dir/compression.json" --out "$dir/compression" --checkpoint-every 600 "${resume[@]}" \
+    "$bin/compression" "$dir/compression.json" --out "$dir/compression" --threads "${THREADS:-1}" \
+      --checkpoint-every 600 "${resume[@]}" \
       2>> "$dir/compression.log"
   fi
   echo "sfrc$k done"
