@@ -11,14 +11,16 @@
 //   specimen.json   the saved specimen's metadata, with specimen.bin its binary state
 //                   (specimen::load_specimen reads them back bit for bit)
 //   specimen.vtu    the particles for ParaView (radius, phase, body, fiber)
-// The embedded default is a small SFRC1 cylinder (1 % fibres), 20 mm × 40 mm, that builds in well
-// under a minute on one core; examples/configs/specimen_study_37x75.json is the study's specimen.
+// The embedded default is a small SFRC1 cylinder (1 % fibres, 40 % aggregate), 20 mm × 40 mm, that
+// builds in well under a minute on one core; examples/configs/specimen_study_37x75_sfrc<k>.json
+// are the study's specimens.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <string>
 
+#include <sfrcdem/data/compression_default_config.hpp>
 #include <sfrcdem/io/atomic_file.hpp>
 #include <sfrcdem/io/json_params.hpp>
 #include <sfrcdem/io/specimen_spec_json.hpp>
@@ -32,38 +34,9 @@ using io::Json;
 
 namespace {
 
-const char* kDefaultConfig = R"({
-  "description": "small SFRC1 cylinder (1 % straight fibres), 20 mm x 40 mm",
-  "seed": 2024,
-  "domain": {"shape": "cylinder", "diameter": 0.020, "height": 0.040},
-  "aggregate": {
-    "volume_fraction": 0.30,
-    "sieve_curve": [[0.004, 0.0], [0.0055, 45.0], [0.008, 100.0]],
-    "density": 2700.0,
-    "min_gap": 0.0001
-  },
-  "fiber": {
-    "volume_fraction": 0.01,
-    "ball_radius": 0.0005,
-    "balls_per_fiber": 12,
-    "shape": "straight",
-    "orientation": "isotropic",
-    "placement": "after_aggregates",
-    "density": 7800.0
-  },
-  "matrix": {
-    "min_radius": 0.00045,
-    "max_radius": 0.00072,
-    "target_porosity": 0.47,
-    "density": 3000.0
-  },
-  "equilibration": {
-    "unbalanced_force_ratio": 1e-4
-  },
-  "grouping": {
-    "bond_gap_ratio": 0.05
-  }
-})";
+// The embedded default is compression's specimen (data/compression_default_config.json), so the
+// specimen built first is the one the default test loads.
+const std::string kDefaultConfig = Json::parse(data::compression_default_config_json).at("specimen").dump(2);
 
 /// The mould's keys depend on its shape (diameter and height, or size), so a config's domain
 /// replaces the default's; the spec reader then rejects unknown keys at every level, so a typo
