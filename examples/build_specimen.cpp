@@ -11,7 +11,7 @@
 //   specimen.json   the saved specimen's metadata, with specimen.bin its binary state
 //                   (specimen::load_specimen reads them back bit for bit)
 //   specimen.vtu    the particles for ParaView (radius, phase, body, fiber)
-// The embedded default is a small SFRC1 cylinder (1 % fibres, 40 % aggregate), 20 mm × 40 mm, that
+// The embedded default is a small SFRC1 cylinder (1 % fibres, 30 % aggregate), 20 mm × 40 mm, that
 // builds in well under a minute on one core; examples/configs/specimen_study_37x75_sfrc<k>.json
 // are the study's specimens.
 #include <cstdio>

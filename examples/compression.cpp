@@ -22,8 +22,8 @@
 // state), DIR/vtk/ (VTK frames at the strains of config.vtk and at the end) and, for a built
 // specimen, DIR/specimen.json + specimen.bin (reloadable with "specimen_file").
 //
-// Default (data/compression_default_config.json): the small SFRC1 cylinder of examples/build_specimen (Ø20 × 40 mm, 40 % of 4–8 mm
-// aggregates, 1 % of 12 mm fibres, about 11 400 particles) with the calibrated groups
+// Default (data/compression_default_config.json): the small SFRC1 cylinder of examples/build_specimen (Ø20 × 40 mm, 30 % of 4–8 mm
+// aggregates, 1 % of 12 mm fibres, about 10 800 particles) with the calibrated groups
 // (data/calibrated_groups.json, docs/calibration.md), bonded stress free, at 6.25 1/s to 50 %
 // of the peak after it: a concrete-like curve (docs/calibration.md §4). "groups": "study" runs
 // the study's table as printed (UCS ≈ 350 MPa on mortar: docs/lab.md §4).
