@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The default test suite under AddressSanitizer + UndefinedBehaviorSanitizer: the `debug` preset
-# (-O1 -g, -fsanitize=address,undefined, every report fatal) in build/debug, then every test but
+# (-O1 -g1, -fsanitize=address,undefined, every report fatal) in build/debug, then every test but
 # the `validation` label (test preset `sanitize`). A second command beside scripts/test.sh, not
 # part of .ci/run: the instrumented suite takes several times the Release suite's time.
 set -euo pipefail
